@@ -29,9 +29,10 @@ load on the machine, ``wall`` is ``time.perf_counter``):
 10. with ``--dask``: the 10^6-sample Monte Carlo on a 2-worker ``LocalCluster`` against one process
     (``benchmarks/scaling.py``'s case), with the workers' peak memory.
 
-Row 2 also shows the first touch of the all-channel output array alone: at 34.6 MB it is above
-glibc's largest mmap threshold, so each run gets it zero-filled from the kernel, while the
-one-channel run's smaller arrays are recycled by malloc.
+Rows 1 and 2 are measured call by call interleaved.  Row 2 also shows the all-channel run with
+its output memory not recycled: at 34.6 MB the output array is above glibc's largest mmap
+threshold, so without ``seatdyn.simulation.buffers`` every run would map it anew and the kernel
+would zero-fill it (the one-channel run's smaller arrays come back from malloc's free lists).
 
 Run:  python benchmarks/bench_targets.py [--full] [--no-reproduce] [--dask] [--repeats N]
 """
@@ -86,6 +87,19 @@ def _timed(fn, repeats):
     return statistics.median(walls), statistics.median(cpus), r
 
 
+def _timed_together(fns, repeats):
+    """[(median wall, median thread CPU, last result)] of each fn, the calls interleaved round by round."""
+    last = [fn() for fn in fns]
+    walls, cpus = [[] for _ in fns], [[] for _ in fns]
+    for _ in range(repeats):
+        for i, fn in enumerate(fns):
+            w0, c0 = time.perf_counter(), time.thread_time()
+            last[i] = fn()
+            cpus[i].append(time.thread_time() - c0)
+            walls[i].append(time.perf_counter() - w0)
+    return [(statistics.median(w), statistics.median(c), r) for w, c, r in zip(walls, cpus, last)]
+
+
 def _rail(seconds):
     import numpy as np
 
@@ -108,21 +122,19 @@ def w_nonlinear(peer_seconds, repeats):
     p = load_preset(PRESET)
     rail = _rail(DURATION)
     out = {}
-    wall, cpu, r = _timed(lambda: simulate(p, rail, FS, outputs=["hip_z_abs"]), repeats)
-    out["rk4_one"] = {"wall_s": wall, "cpu_s": cpu, "nfev": r.nfev, "steps": rail.size - 1}
-    wall, cpu, r = _timed(lambda: simulate(p, rail, FS), repeats)
-    out["rk4_all"] = {"wall_s": wall, "cpu_s": cpu, "n_outputs": len(response_names(p.head))}
-    # what the all-channel run cannot avoid: its (n_out, N) output array is larger than glibc's largest
-    # mmap threshold (32 MB), so every run gets it fresh from the kernel (zero-filled on first touch),
-    # while the one-channel run's arrays come back from malloc's free lists; measured here alone
-    n_out = len(response_names(p.head))
+    # one channel, all channels, and all channels with the output memory not recycled, interleaved
+    # call by call (so that a drift in the host's speed moves all three alike)
+    from seatdyn.simulation import buffers
 
-    def touch():
-        a = np.empty((n_out, rail.size))
-        a.fill(1.0)
-        return a
-    wall, cpu, _ = _timed(touch, repeats)
-    out["rk4_all"].update(fresh_output_wall_s=wall, fresh_output_cpu_s=cpu, output_mb=8e-6 * n_out * rail.size)
+    def fresh():
+        buffers.release()  # the kept mappings are dropped: this run maps and zero-fills anew
+        return simulate(p, rail, FS)
+    (wall, cpu, r), (awall, acpu, _), (fwall, fcpu, _) = _timed_together(
+        [lambda: simulate(p, rail, FS, outputs=["hip_z_abs"]), lambda: simulate(p, rail, FS), fresh], repeats)
+    out["rk4_one"] = {"wall_s": wall, "cpu_s": cpu, "nfev": r.nfev, "steps": rail.size - 1}
+    n_out = len(response_names(p.head))
+    out["rk4_all"] = {"wall_s": awall, "cpu_s": acpu, "n_outputs": n_out, "fresh_output_wall_s": fwall,
+                      "fresh_output_cpu_s": fcpu, "output_mb": 8e-6 * n_out * rail.size}
     wall, cpu, r = _timed(lambda: simulate(p, rail, FS, method="linear", outputs=["hip_z_abs"]), repeats)
     out["linear_ours"] = {"wall_s": wall, "cpu_s": cpu}
 
@@ -395,8 +407,8 @@ def _print(R, peer_s, full):
                      "1 channel", one["wall_s"], one["cpu_s"], "<= 1.10 x 1 channel",
                      (1.10 * one["wall_s"], 1.10 * one["cpu_s"])))
         if "fresh_output_cpu_s" in allc:
-            rows.append((f"  first touch of its {allc['output_mb']:.1f} MB output", allc["fresh_output_wall_s"],
-                         allc["fresh_output_cpu_s"], "s", "(kernel zero-fill, alone)", nan, nan, "", None))
+            rows.append(("  same, output memory not recycled", allc["fresh_output_wall_s"], allc["fresh_output_cpu_s"],
+                         "s", f"(its {allc['output_mb']:.1f} MB mapped anew)", nan, nan, "", None))
     lf, lb = R["linear_free"], R["linear_busy"]
     if "skipped" not in lf:
         rows.append(("modes+damped+2000-pt FRF (modal form)", lf["modal"][0] * 1e3, lf["modal"][1] * 1e3, "ms",

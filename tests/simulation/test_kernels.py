@@ -96,3 +96,23 @@ def test_outputs_only_for_the_channels_asked():
     part = simulate(params, rail, FS, outputs=some)
     for i, nm in enumerate(some):
         assert np.array_equal(part.outputs[i], full.outputs[full.output_names.index(nm)])
+
+
+@pytest.mark.parametrize("name", ["mannequin", "mannequin-headless-adjusted"])
+def test_block_outputs_equal_the_per_sample_point_accelerations(name):
+    """RK4 evaluates the body-point accelerations of a block of samples at once
+    (``point_accels_block``); from the stored states, the per-sample ``point_accels`` (the
+    adaptive method's output pass) gives every channel of the same run bit for bit."""
+    from seatdyn.simulation import kernels
+    from seatdyn.simulation.simulate import _output_spec
+
+    params = load_preset(name)
+    rail = band_limited_random(0.5, FS, 2.0, rng=np.random.default_rng(9))
+    r = simulate(params, rail, FS)  # 1024 samples: 16 full blocks and a partial one
+    ks = kernels.model_kernels(7 if params.head else 6)
+    c = ks.module.constants(to_vector(params))
+    names, spec = _output_spec(params.head, None)
+    assert names == r.output_names
+    out = np.empty_like(r.outputs)
+    assert ks.outputs_pass(c, r.q, r.qd, rail, *spec, out) < 0
+    assert np.array_equal(out, r.outputs)

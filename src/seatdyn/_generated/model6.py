@@ -1860,6 +1860,223 @@ def point_accels(q, qd, qdd, c, tr, need, A):
         A[15, 1] = c_3*y15_3 + c_34*y15_4 + c_86*y15_4 + c_87*y15_3 + zeta_dd
 
 
+def point_accels_block(buf, c, need, A, m):
+    """``point_accels`` for the m samples in the columns of buf (rows: q (n), q' (n), q'' (n), then
+    the sines and cosines of ``accel`` (N_TRIG)) into A[ip, :, :m] (n_pts, 2, m or more) [m/s^2],
+    for the body points with need[ip] != 0."""
+    c_1 = c[1]
+    c_2 = c[2]
+    c_3 = c[3]
+    c_9 = c[9]
+    c_10 = c[10]
+    c_30 = c[30]
+    c_32 = c[32]
+    c_34 = c[34]
+    c_38 = c[38]
+    c_39 = c[39]
+    c_52 = c[52]
+    c_54 = c[54]
+    c_60 = c[60]
+    c_62 = c[62]
+    c_64 = c[64]
+    c_66 = c[66]
+    c_78 = c[78]
+    c_79 = c[79]
+    c_80 = c[80]
+    c_81 = c[81]
+    c_82 = c[82]
+    c_83 = c[83]
+    c_84 = c[84]
+    c_85 = c[85]
+    c_86 = c[86]
+    c_87 = c[87]
+    if need[0]:
+        for b in range(m):
+            xi_dd = buf[12, b]
+            zeta_dd = buf[13, b]
+            A[0, 0, b] = xi_dd
+            A[0, 1, b] = zeta_dd
+    if need[1]:
+        for b in range(m):
+            th2_d = buf[8, b]
+            xi_dd = buf[12, b]
+            zeta_dd = buf[13, b]
+            th2_dd = buf[14, b]
+            sin_th2 = buf[18, b]
+            cos_th2 = buf[19, b]
+            y1_0 = c_78*th2_d**2
+            A[1, 0, b] = c_78*sin_th2*th2_dd + cos_th2*y1_0 + xi_dd
+            A[1, 1, b] = c_79*cos_th2*th2_dd + sin_th2*y1_0 + zeta_dd
+    if need[2]:
+        for b in range(m):
+            th2_d = buf[8, b]
+            xi_dd = buf[12, b]
+            zeta_dd = buf[13, b]
+            th2_dd = buf[14, b]
+            sin_th2 = buf[18, b]
+            cos_th2 = buf[19, b]
+            y2_0 = c_78*th2_d**2
+            A[2, 0, b] = c_78*sin_th2*th2_dd + cos_th2*y2_0 + xi_dd
+            A[2, 1, b] = c_79*cos_th2*th2_dd + sin_th2*y2_0 + zeta_dd
+    if need[3]:
+        for b in range(m):
+            th2_d = buf[8, b]
+            xi_dd = buf[12, b]
+            zeta_dd = buf[13, b]
+            th2_dd = buf[14, b]
+            sin_th2 = buf[18, b]
+            cos_th2 = buf[19, b]
+            y3_0 = c_52*th2_d**2
+            A[3, 0, b] = c_52*sin_th2*th2_dd + cos_th2*y3_0 + xi_dd
+            A[3, 1, b] = c_54*cos_th2*th2_dd + sin_th2*y3_0 + zeta_dd
+    if need[4]:
+        for b in range(m):
+            th2_d = buf[8, b]
+            xi_dd = buf[12, b]
+            zeta_dd = buf[13, b]
+            th2_dd = buf[14, b]
+            sin_th2 = buf[18, b]
+            cos_th2 = buf[19, b]
+            y4_0 = sin_th2*th2_dd
+            y4_1 = th2_d**2
+            y4_2 = cos_th2*y4_1
+            y4_3 = cos_th2*th2_dd
+            y4_4 = sin_th2*y4_1
+            A[4, 0, b] = c_1*y4_0 + c_1*y4_2 + c_32*y4_0 + c_32*y4_2 + xi_dd
+            A[4, 1, b] = c_1*y4_4 + c_2*y4_3 + c_30*y4_3 + c_32*y4_4 + zeta_dd
+    if need[5]:
+        for b in range(m):
+            th3_d = buf[9, b]
+            xi_dd = buf[12, b]
+            zeta_dd = buf[13, b]
+            th3_dd = buf[15, b]
+            sin_th3 = buf[20, b]
+            cos_th3 = buf[21, b]
+            y5_0 = c_60*th3_d**2
+            A[5, 0, b] = c_60*sin_th3*th3_dd + cos_th3*y5_0 + xi_dd
+            A[5, 1, b] = c_62*cos_th3*th3_dd + sin_th3*y5_0 + zeta_dd
+    if need[6]:
+        for b in range(m):
+            th3_d = buf[9, b]
+            xi_dd = buf[12, b]
+            zeta_dd = buf[13, b]
+            th3_dd = buf[15, b]
+            sin_th3 = buf[20, b]
+            cos_th3 = buf[21, b]
+            y6_0 = c_38*th3_d**2
+            A[6, 0, b] = c_38*sin_th3*th3_dd + cos_th3*y6_0 + xi_dd
+            A[6, 1, b] = c_9*cos_th3*th3_dd + sin_th3*y6_0 + zeta_dd
+    if need[7]:
+        for b in range(m):
+            th3_d = buf[9, b]
+            th4_d = buf[10, b]
+            xi_dd = buf[12, b]
+            zeta_dd = buf[13, b]
+            th3_dd = buf[15, b]
+            th4_dd = buf[16, b]
+            sin_th3 = buf[20, b]
+            cos_th3 = buf[21, b]
+            sin_th4 = buf[22, b]
+            cos_th4 = buf[23, b]
+            y7_0 = c_38*th3_d**2
+            y7_1 = c_64*th4_d**2
+            A[7, 0, b] = c_38*sin_th3*th3_dd + c_64*sin_th4*th4_dd + cos_th3*y7_0 + cos_th4*y7_1 + xi_dd
+            A[7, 1, b] = c_66*cos_th4*th4_dd + c_9*cos_th3*th3_dd + sin_th3*y7_0 + sin_th4*y7_1 + zeta_dd
+    if need[8]:
+        for b in range(m):
+            th3_d = buf[9, b]
+            th4_d = buf[10, b]
+            xi_dd = buf[12, b]
+            zeta_dd = buf[13, b]
+            th3_dd = buf[15, b]
+            th4_dd = buf[16, b]
+            sin_th3 = buf[20, b]
+            cos_th3 = buf[21, b]
+            sin_th4 = buf[22, b]
+            cos_th4 = buf[23, b]
+            y8_0 = c_38*th3_d**2
+            y8_1 = c_39*th4_d**2
+            A[8, 0, b] = c_38*sin_th3*th3_dd + c_39*sin_th4*th4_dd + cos_th3*y8_0 + cos_th4*y8_1 + xi_dd
+            A[8, 1, b] = c_10*cos_th4*th4_dd + c_9*cos_th3*th3_dd + sin_th3*y8_0 + sin_th4*y8_1 + zeta_dd
+    if need[9]:
+        for b in range(m):
+            ths_d = buf[11, b]
+            ths_dd = buf[17, b]
+            sin_ths = buf[24, b]
+            cos_ths = buf[25, b]
+            y9_0 = ths_d**2
+            A[9, 0, b] = c_80*(cos_ths*y9_0 + sin_ths*ths_dd)
+            A[9, 1, b] = c_80*sin_ths*y9_0 + c_81*cos_ths*ths_dd
+    if need[10]:
+        for b in range(m):
+            ths_d = buf[11, b]
+            ths_dd = buf[17, b]
+            sin_ths = buf[24, b]
+            cos_ths = buf[25, b]
+            y10_0 = ths_d**2
+            A[10, 0, b] = c_1*(cos_ths*y10_0 + sin_ths*ths_dd)
+            A[10, 1, b] = c_1*sin_ths*y10_0 + c_30*cos_ths*ths_dd
+    if need[11]:
+        for b in range(m):
+            ths_d = buf[11, b]
+            ths_dd = buf[17, b]
+            sin_ths = buf[24, b]
+            cos_ths = buf[25, b]
+            y11_0 = ths_d**2
+            A[11, 0, b] = c_2*(cos_ths*y11_0 + sin_ths*ths_dd)
+            A[11, 1, b] = c_2*sin_ths*y11_0 + c_32*cos_ths*ths_dd
+    if need[12]:
+        for b in range(m):
+            ths_d = buf[11, b]
+            ths_dd = buf[17, b]
+            sin_ths = buf[24, b]
+            cos_ths = buf[25, b]
+            y12_0 = ths_d**2
+            A[12, 0, b] = c_82*(cos_ths*y12_0 + sin_ths*ths_dd)
+            A[12, 1, b] = c_82*sin_ths*y12_0 + c_83*cos_ths*ths_dd
+    if need[13]:
+        for b in range(m):
+            th3_d = buf[9, b]
+            xi_dd = buf[12, b]
+            zeta_dd = buf[13, b]
+            th3_dd = buf[15, b]
+            sin_th3 = buf[20, b]
+            cos_th3 = buf[21, b]
+            y13_0 = c_34*th3_d**2
+            A[13, 0, b] = c_34*sin_th3*th3_dd + cos_th3*y13_0 + xi_dd
+            A[13, 1, b] = c_3*cos_th3*th3_dd + sin_th3*y13_0 + zeta_dd
+    if need[14]:
+        for b in range(m):
+            th3_d = buf[9, b]
+            xi_dd = buf[12, b]
+            zeta_dd = buf[13, b]
+            th3_dd = buf[15, b]
+            sin_th3 = buf[20, b]
+            cos_th3 = buf[21, b]
+            y14_0 = sin_th3*th3_dd
+            y14_1 = th3_d**2
+            y14_2 = cos_th3*y14_1
+            y14_3 = cos_th3*th3_dd
+            y14_4 = sin_th3*y14_1
+            A[14, 0, b] = c_34*y14_0 + c_34*y14_2 + c_84*y14_0 + c_84*y14_2 + xi_dd
+            A[14, 1, b] = c_3*y14_3 + c_34*y14_4 + c_84*y14_4 + c_85*y14_3 + zeta_dd
+    if need[15]:
+        for b in range(m):
+            th3_d = buf[9, b]
+            xi_dd = buf[12, b]
+            zeta_dd = buf[13, b]
+            th3_dd = buf[15, b]
+            sin_th3 = buf[20, b]
+            cos_th3 = buf[21, b]
+            y15_0 = sin_th3*th3_dd
+            y15_1 = th3_d**2
+            y15_2 = cos_th3*y15_1
+            y15_3 = cos_th3*th3_dd
+            y15_4 = sin_th3*y15_1
+            A[15, 0, b] = c_34*y15_0 + c_34*y15_2 + c_86*y15_0 + c_86*y15_2 + xi_dd
+            A[15, 1, b] = c_3*y15_3 + c_34*y15_4 + c_86*y15_4 + c_87*y15_3 + zeta_dd
+
+
 
 #: checksum of this module's generated code (names the compiled kernels in numba's cache)
-GENERATED_STAMP = 2492393514
+GENERATED_STAMP = 2030270268

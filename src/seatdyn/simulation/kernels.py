@@ -1,7 +1,7 @@
 """Compiled kernels of the time simulation (numba, ``cache=True``).
 
 The kernels are written once, below, as plain functions that call the model's generated
-functions by the global names ``accel``, ``point_accels`` and ``energy``.
+functions by the global names ``accel``, ``point_accels``, ``point_accels_block`` and ``energy``.
 :func:`model_kernels` makes one copy of each per model — its own name (``_rk4_chunk_m6`` ...)
 and globals bound to :mod:`seatdyn._generated.model6` or ``model7`` — and jits it.  So a run
 compiles only the model in use, the generated calls are direct (and inlined), and each
@@ -20,8 +20,9 @@ Work per RK4 step: four ``accel`` calls (the first shared with the output sample
 the parameter-only subexpressions ``c = constants(p)`` computed once per run.  The outputs
 are not computed inside the integration loop: each sample's q, q', q'', the sines and cosines
 ``accel`` left and the rail acceleration go to a small buffer, and every ``BLOCK`` samples
-``_flush`` evaluates the body-point accelerations (only of the points an output channel asks
-for; ``point_accels`` inlined) and writes each channel's row in one contiguous run.  The loop
+``_flush`` evaluates the body-point accelerations of the whole block (only of the points an
+output channel asks for: ``point_accels_block``, one loop over the samples per point, which the
+compiler vectorizes) and writes each channel's row in one contiguous run.  The loop
 then keeps its state in registers whatever the number of channels (a call per sample that
 takes the state arrays costs as much as the outputs themselves).
 """
@@ -58,7 +59,7 @@ class ModelKernels:
 
 _KERNELS: dict = {}
 # The names the kernel templates call; bound per model in each copy's globals by model_kernels.
-accel = point_accels = energy = None
+accel = point_accels = point_accels_block = energy = None
 N_TRIG = 0
 #: samples per output block of rk4_chunk
 BLOCK = 64
@@ -103,6 +104,7 @@ def model_kernels(n_dof: int) -> ModelKernels:
             from seatdyn._generated import model6 as mod
         g = dict(globals())
         g.update(accel=njit(cache=True)(mod.accel), point_accels=njit(cache=True, inline='always')(mod.point_accels),
+                 point_accels_block=njit(cache=True)(mod.point_accels_block),
                  energy=njit(cache=True)(mod.energy), N_TRIG=mod.N_TRIG)
         sfx = f"_m{n_dof}_{mod.GENERATED_STAMP:08x}"
         g["_write_outputs"] = _specialize(_write_outputs, sfx, g)
@@ -114,7 +116,7 @@ def model_kernels(n_dof: int) -> ModelKernels:
     return ks
 
 
-# ---- kernel templates (globals accel, point_accels, energy, _write_outputs, _flush: see above) --
+# ---- kernel templates (globals accel, point_accels(_block), energy, _write_outputs, _flush: see above)
 def _write_outputs(q, v, qdd, c, tr, a, src, ofeed, need, any_point, Y, OUT, row0, k):
     """Write the response channels of one sample into ``OUT``.
 
@@ -151,18 +153,7 @@ def _flush(buf, n, c, src, ofeed, need, any_point, Y, Q, QD, OUT, k, m):
             for b in range(m):
                 OUT[j, k + b] = buf[2 * n + s, b] + f * buf[r, b]
         return
-    q = np.empty(n)
-    v = np.empty(n)
-    qdd = np.empty(n)
-    tr = np.empty(N_TRIG)
-    for b in range(m):
-        for i in range(n):
-            q[i] = buf[i, b]
-            v[i] = buf[n + i, b]
-            qdd[i] = buf[2 * n + i, b]
-        for i in range(N_TRIG):
-            tr[i] = buf[3 * n + i, b]
-        point_accels(q, v, qdd, c, tr, need, Y[b])
+    point_accels_block(buf, c, need, Y, m)
     for j in range(src.size):
         s = src[j]
         f = ofeed[j]
@@ -173,7 +164,7 @@ def _flush(buf, n, c, src, ofeed, need, any_point, Y, Q, QD, OUT, k, m):
             ip = (s - n) // 2
             cp = (s - n) % 2
             for b in range(m):
-                OUT[j, k + b] = Y[b, ip, cp] + f * buf[r, b]
+                OUT[j, k + b] = Y[ip, cp, b] + f * buf[r, b]
 
 
 def _rk4_chunk(c, qnom, e, rail, h_sample, substeps, k0, k1,
@@ -187,7 +178,7 @@ def _rk4_chunk(c, qnom, e, rail, h_sample, substeps, k0, k1,
     """
     n = qnom.size
     N = rail.size
-    Y = np.zeros((BLOCK, need.size, 2))
+    Y = np.zeros((need.size, 2, BLOCK))
     tr = np.empty(N_TRIG)
     q = np.empty(n)
     v = np.empty(n)

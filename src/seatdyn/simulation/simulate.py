@@ -64,6 +64,7 @@ from seatdyn.errors import FitError, ParameterError, check_choice, check_range
 from seatdyn.model.linear import COORD_RESPONSE, generated_module, linearize, response_names
 from seatdyn.model.numeric import nominal_coordinates
 from seatdyn.model.params import Params, to_vector
+from seatdyn.simulation import buffers
 from seatdyn.simulation import kernels as _k
 from seatdyn.simulation.inputs import CHUNK_SAMPLES, check_initial, check_rail, check_simulation_budget
 from seatdyn.simulation.lti import foh_discretization, simulate_linear
@@ -210,9 +211,10 @@ def simulate(params: Params, rail, fs: float, *, method: str = "rk4", q0=None, q
     h = 1.0 / fs
     if method == "rk4":
         _check_rk4_step(params, h / substeps, fs, substeps)
-    Q = np.empty((n, N))
-    QD = np.empty((n, N))
-    OUT = np.empty((len(names), N))
+    # large arrays from recycled memory (buffers.py: no kernel zero-fill on every run)
+    Q = buffers.empty((n, N))
+    QD = buffers.empty((n, N))
+    OUT = buffers.empty((len(names), N))
     if method == "rk4":
         for k0 in range(0, N, CHUNK_SAMPLES):
             k1 = min(N, k0 + CHUNK_SAMPLES)
@@ -231,6 +233,8 @@ def simulate(params: Params, rail, fs: float, *, method: str = "rk4", q0=None, q
         if bad >= 0:
             raise FitError(f"simulation failed at t = {bad / fs:.6g} s: M(q) is not positive definite")
     t = np.arange(N) / fs
+    for a in (Q, QD, OUT):  # ours alone: read-only in place (a recycled array is a view, not copied)
+        a.setflags(write=False)
     return TimeResponse(t=t, rail=rail.copy(), q=Q, qd=QD, outputs=OUT, output_names=names,
                         dof_labels=_labels(params.head), q_nominal=qnom, fs=fs, method=method,
                         substeps=substeps, nfev=int(nfev))
