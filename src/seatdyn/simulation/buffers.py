@@ -32,7 +32,7 @@ MIN_BYTES = 32 * 2**20
 #: at most this many bytes of mappings are kept for reuse; a larger array is never kept
 IDLE_BYTES = 256 * 2**20
 
-_lock = threading.Lock()
+_lock = threading.RLock()  # reentrant: a finalizer may run (garbage collection) while it is held
 _idle: dict[int, list] = {}
 _idle_total = 0
 
