@@ -88,3 +88,19 @@ def test_a_simulation_after_a_dropped_one_reuses_its_output_memory_with_the_same
     assert _address(r2.outputs) == addr
     assert np.array_equal(r2.outputs, first)
     assert not r2.outputs.flags.writeable and not r2.q.flags.writeable
+
+
+def test_tracemalloc_counts_the_arrays_in_use():
+    """Memory measurements (tracemalloc, as benchmarks/scaling.py uses) see recycled arrays like NumPy's."""
+    import tracemalloc
+
+    tracemalloc.start()
+    try:
+        before = tracemalloc.get_traced_memory()[0]
+        a = buffers.empty(SHAPE)
+        assert tracemalloc.get_traced_memory()[0] - before >= a.nbytes
+        del a
+        gc.collect()
+        assert tracemalloc.get_traced_memory()[0] - before < 2**20
+    finally:
+        tracemalloc.stop()

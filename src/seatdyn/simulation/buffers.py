@@ -12,11 +12,14 @@ gone (the array, any slice, row or view of it) the mapping is kept for the next 
 the same size, up to :data:`IDLE_BYTES` in all.  Memory that a live array still uses is never
 handed out again: the mapping is given back only by a finalizer of the array at the root of all
 its views, which runs after the last of them is gone.  :func:`release` drops the kept mappings.
+While an array uses a mapping, :mod:`tracemalloc` counts it (as it counts NumPy's own arrays), so
+memory measurements see these arrays too.
 
 Like :func:`numpy.empty`, the arrays are not initialised: the simulation writes every element.
 """
 from __future__ import annotations
 
+import ctypes
 import math
 import mmap
 import threading
@@ -24,7 +27,7 @@ import weakref
 
 import numpy as np
 
-__all__ = ["MIN_BYTES", "IDLE_BYTES", "empty", "idle_bytes", "release"]
+__all__ = ["MIN_BYTES", "IDLE_BYTES", "TRACE_DOMAIN", "empty", "idle_bytes", "release"]
 
 #: arrays of at least this many bytes are recycled (glibc's largest mmap threshold); smaller ones
 #: are plain ``numpy.empty`` (malloc recycles them)
@@ -32,6 +35,8 @@ MIN_BYTES = 32 * 2**20
 #: at most this many bytes of mappings are kept for reuse; a larger array is never kept
 IDLE_BYTES = 256 * 2**20
 
+#: tracemalloc domain of the mappings in use
+TRACE_DOMAIN = 0x5EA7D
 _lock = threading.RLock()  # reentrant: a finalizer may run (garbage collection) while it is held
 _idle: dict[int, list] = {}
 _idle_total = 0
@@ -49,9 +54,25 @@ def _new_mapping(nbytes: int):
     return mmap.mmap(-1, nbytes)
 
 
-def _give_back(mm) -> None:
+def _tracer(name: str):
+    try:
+        fn = getattr(ctypes.pythonapi, name)
+    except AttributeError:  # not CPython
+        return None
+    fn.argtypes = [ctypes.c_uint, ctypes.c_size_t] + ([ctypes.c_size_t] if name.endswith("_Track") else [])
+    fn.restype = ctypes.c_int
+    return fn
+
+
+_TRACK = _tracer("PyTraceMalloc_Track")
+_UNTRACK = _tracer("PyTraceMalloc_Untrack")
+
+
+def _give_back(mm, address: int) -> None:
     """Finalizer of a root array: keep its mapping for reuse if the budget allows, else let it go."""
     global _idle_total
+    if _UNTRACK is not None:
+        _UNTRACK(TRACE_DOMAIN, address)
     with _lock:
         if _idle_total + len(mm) <= IDLE_BYTES:
             _idle.setdefault(len(mm), []).append(mm)
@@ -91,7 +112,10 @@ def empty(shape, dtype=np.float64) -> np.ndarray:
     if mm is None:
         mm = _new_mapping(nbytes)
     root = np.frombuffer(mm, dtype=dtype, count=count)
-    weakref.finalize(root, _give_back, mm).atexit = False
+    address = root.__array_interface__["data"][0]
+    if _TRACK is not None:
+        _TRACK(TRACE_DOMAIN, address, nbytes)  # -2 (ignored) when tracemalloc is not tracing
+    weakref.finalize(root, _give_back, mm, address).atexit = False
     return root.reshape(shape)
 
 
