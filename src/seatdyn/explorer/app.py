@@ -26,6 +26,7 @@ from seatdyn.explorer import viewdata as V
 from seatdyn.explorer.actions import SessionActions
 from seatdyn.explorer.controls import Sidebar
 from seatdyn.explorer.options import OptionsPanel
+from seatdyn.explorer.server import set_nodelay
 from seatdyn.explorer.views import Views
 from seatdyn.explorer.widgets import TextView, fmt, html
 
@@ -58,6 +59,8 @@ class Explorer(SessionActions):
         self.sidebar = Sidebar(self, [self.options.gravity_card, self.options.occupant_card])
         self.main = self.views.layout(self.msg.pane)
         self.set_base(preset, first=True)
+        if self._doc is not None:
+            pn.state.onload(lambda: set_nodelay(self._doc))
 
     @property
     def rows(self) -> dict:
@@ -227,6 +230,7 @@ class Explorer(SessionActions):
     def request_update(self) -> None:
         """Recompute in a worker thread; update the views when done (newest request wins)."""
         self._gen += 1
+        set_nodelay(self._doc)  # the update goes out at once (no wait for the browser's delayed ACK)
         t_event, self._t_event = getattr(self, "_t_event", None) or time.perf_counter(), None
         state = (dict(self.changes), list(self.sidebar.responses.value), self.grav,
                  self.views.mode_select.value, self.ods_freq, self._changed_text())

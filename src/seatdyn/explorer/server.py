@@ -9,7 +9,7 @@ import sys
 
 from seatdyn.errors import ParameterError
 
-__all__ = ["check_address", "serve", "is_loopback"]
+__all__ = ["check_address", "serve", "is_loopback", "set_nodelay"]
 
 
 def is_loopback(host: str) -> bool:
@@ -71,6 +71,40 @@ def check_address(host: str, port: int) -> int:
         raise ParameterError(f"--host {host!r}: cannot serve on {host}:{port} ({exc.strerror or exc})") from None
     finally:
         s.close()
+
+
+def set_nodelay(doc) -> int:
+    """Send the session's websocket frames at once (``TCP_NODELAY``) on every connection of ``doc``.
+
+    Tornado leaves Nagle's algorithm on for websockets: a frame written while an earlier one is not
+    yet acknowledged waits for the browser's delayed ACK.  A Bokeh message is several frames
+    (header, metadata, content), so every update of the views waited ~20 ms on the loopback
+    interface here.  Panel reaches the connections the same way (``session._subscribed_connections``);
+    a connection without a Tornado socket is left as it is.
+
+    Parameters
+    ----------
+    doc : bokeh.document.Document or None
+        The session's document.
+
+    Returns
+    -------
+    int
+        Number of connections set now (0 when all were set before or there are none).
+    """
+    session = getattr(getattr(doc, "session_context", None), "session", None)
+    done = 0
+    for conn in list(getattr(session, "_subscribed_connections", ()) or ()):
+        sock = getattr(conn, "_socket", None)
+        if sock is None or getattr(sock, "_sd_nodelay", False) or getattr(sock, "ws_connection", None) is None:
+            continue
+        try:
+            sock.set_nodelay(True)
+        except Exception:  # noqa: BLE001  (closing, or not a Tornado socket: nothing to tune)
+            continue
+        sock._sd_nodelay = True
+        done += 1
+    return done
 
 
 def serve(preset: str, host: str = "127.0.0.1", port: int = 5006, open_browser: bool = False,
