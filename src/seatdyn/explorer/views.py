@@ -58,6 +58,22 @@ if (window.__sdAnim === undefined) {
 }
 """ % (HOLD_MS, HOLD_MS, FRAMES, FRAMES, INTERVAL_MS)
 
+#: BokehJS re-writes every renderer's position stylesheet (``InlineStyleSheet.replace``) at every
+#: paint, with the same text when nothing moved, and then reads the renderer's CSS variables
+#: (``getComputedStyle``): each renderer of a repainted figure paid a style recalculation of the
+#: page (~0.6-1 ms each, ~30 per update here).  Writing a stylesheet only when its text changes
+#: leaves the same DOM and removes them.  Another BokehJS without this class: left as it is.
+_STYLESHEET_JS = """
+try {
+  const P = Bokeh.require("core/dom").InlineStyleSheet.prototype;
+  if (P._update && !P.__sdSameText) {
+    const update = P._update;
+    P._update = function (css) { if (this.el.textContent !== css) { update.call(this, css); } };
+    P.__sdSameText = true;
+  }
+} catch (e) { /* not this BokehJS: nothing to tune */ }
+"""
+
 _SHAPE_COLS = ("x0", "z0", "dx", "dz", "dx90", "dz90", "x", "z")
 
 
@@ -157,6 +173,7 @@ class Views:
         self.animate = pn.widgets.Toggle(name="animate", value=True, width=100, css_classes=["sd-animate"])
         self.animate.jscallback(value="if (window.__sdAnim) { window.__sdAnim.on = cb_obj.active; }")
         if doc is not None:
+            doc.js_on_event("document_ready", CustomJS(code=_STYLESHEET_JS))
             doc.js_on_event("document_ready", CustomJS(args={"a": self.src_mode, "b": self.src_ods},
                                                        code=_ANIMATE_JS))
         self.mode_select = pn.widgets.Select(name="mode", options={}, width=330, css_classes=["sd-mode-select"])
