@@ -83,9 +83,7 @@ def _set_columns(src: ColumnDataSource, data: dict, keep=()) -> None:
     same = (set(old) == set(data) and all(len(old[k]) == len(data[k]) for k in data)
             and all(_equal(old[k], data[k]) for k in keep))
     if same and keep:
-        # as lists: inside the one JSON message (arrays go as binary buffers, one websocket frame each,
-        # which the loaded server sends over tens of ms)
-        rest = {k: _as_list(v) for k, v in data.items() if k not in keep}
+        rest = {k: _wire(v) for k, v in data.items() if k not in keep}
         if rest:
             src.data.update(rest)
     else:
@@ -103,11 +101,18 @@ def _nice_ceil(v: float) -> float:
     return float(10.0 ** (k + 1))
 
 
-def _as_list(v):
+#: arrays of at least this many values go to the browser as binary buffers (float64, no text
+#: conversion: Bokeh encodes a list element by element in Python, ~9 ms for the FRF curves of one
+#: update); shorter ones (shape columns) as lists inside the JSON message
+BINARY_MIN = 64
+
+
+def _wire(v):
+    """A column as it is sent: a float64 array (binary buffer) when long, else a list."""
     if isinstance(v, np.ndarray):
-        return v.tolist()
+        return np.ascontiguousarray(v, dtype=float) if v.size >= BINARY_MIN else v.tolist()
     if isinstance(v, list) and v and isinstance(v[0], np.ndarray):
-        return [a.tolist() for a in v]
+        return [_wire(a) for a in v]
     return v
 
 
