@@ -350,7 +350,8 @@ class Explorer(SessionActions):
 
     def _render_seat(self, gen, sv, mp, note):
         if gen == self._gen:
-            self.views.show_seat(sv, mp, note)
+            with pn.io.hold(self._doc):  # value, map and its colour scale in one message (one repaint)
+                self._guard(self.views.show_seat, sv, mp, note)
 
     def view(self):
         """The whole page: sidebar and main area.

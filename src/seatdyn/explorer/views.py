@@ -141,7 +141,8 @@ class Views:
     def __init__(self, doc, on_tap):
         self._on_tap_cb = on_tap
         tools = "pan,wheel_zoom,box_zoom,reset,save,tap"
-        self.src_cur = ColumnDataSource(dict(xs=[], ys=[], ph=[], color=[], label=[]))
+        # names: the benchmark (benchmarks/bench_explorer.py) checks in the browser that these changed
+        self.src_cur = ColumnDataSource(dict(xs=[], ys=[], ph=[], color=[], label=[]), name="sd-src-frf")
         self.src_base = ColumnDataSource(dict(xs=[], ys=[], ph=[], color=[], label=[]))
         self.src_meas = ColumnDataSource(dict(f=[], mag=[], ph=[]))
         # fixed ranges set by the server with the data: auto ranges (DataRange1d) are computed in the
@@ -171,8 +172,8 @@ class Views:
         fm.on_event(Tap, self._on_tap)
         self.fig_mag, self.fig_phase = fm, fp
 
-        self.fig_mode, self.src_mode = self._shape_fig("mode shape")
-        self.fig_ods, self.src_ods = self._shape_fig("ODS")
+        self.fig_mode, self.src_mode = self._shape_fig("mode shape", "sd-src-mode")
+        self.fig_ods, self.src_ods = self._shape_fig("ODS", "sd-src-ods")
         self.ods_text = FastText("ods", css_classes=["sd-ods"], width=330, height=22)
         self.mode_text = FastText("mode", css_classes=["sd-mode"], width=330, height=22)
         self.animate = pn.widgets.Toggle(name="animate", value=True, width=100, css_classes=["sd-animate"])
@@ -189,7 +190,7 @@ class Views:
         self.table = FastText("table", css_classes=["sd-modes"], width=480, height=260)
         self.seat_text = FastText("seat", "<i>load a floor PSD for the SEAT value</i>", css_classes=["sd-seat"],
                                   sizing_mode="stretch_width", height=190)
-        self.src_map = ColumnDataSource(dict(i=[], j=[], seat=[], k3f=[], k4f=[]))
+        self.src_map = ColumnDataSource(dict(i=[], j=[], seat=[], k3f=[], k4f=[]), name="sd-src-map")
         n = len(M.SEAT_MAP_FACTORS)
         fmap = figure(height=260, width=300, tools="hover,save", title="SEAT map (k3, k4 factors)",
                       x_range=(-0.5, n - 0.5), y_range=(-0.5, n - 0.5), x_axis_label="k3 factor",
@@ -206,12 +207,12 @@ class Views:
         self.timing = FastText("timing", css_classes=["sd-timing"], width=400, height=22)
 
     @staticmethod
-    def _shape_fig(title):
+    def _shape_fig(title, name):
         # fixed ranges (set with each shape): auto ranges would follow the animation and send two range
         # changes per frame and figure back to the server
         f = figure(height=320, width=330, tools="pan,wheel_zoom,reset,save", title=title,
                    x_range=Range1d(-0.4, 1.2), y_range=Range1d(-0.5, 1.1), x_axis_label="x [m]", y_axis_label="z [m]")
-        src = ColumnDataSource({k: [] for k in _SHAPE_COLS})
+        src = ColumnDataSource({k: [] for k in _SHAPE_COLS}, name=name)
         f.line("x0", "z0", source=src, color="#bbbbbb", line_width=2)
         f.line("x", "z", source=src, color="#1f77b4", line_width=3)
         return f, src
