@@ -4,7 +4,7 @@ Layout: a sidebar of controls (:mod:`~seatdyn.explorer.controls`, :mod:`~seatdyn
 and a main area of views (:mod:`~seatdyn.explorer.views`).  Every library call goes through the
 adapters :mod:`seatdyn.explorer.model` and :mod:`seatdyn.explorer.settled`.
 
-Computation runs in a worker thread (``asyncio.to_thread``) off the server's event loop; the
+Computation runs in a worker thread (:data:`_WORKERS`) off the server's event loop; the
 views are then updated in one document callback under ``pn.io.hold`` (one message to the
 browser).  Stale results (a newer request came in while computing) are dropped.  The SEAT value
 and map follow asynchronously after the FRF views (they take longer).  Any error of the library
@@ -16,6 +16,7 @@ from __future__ import annotations
 import asyncio
 import tempfile
 import time
+from concurrent.futures import ThreadPoolExecutor
 from functools import partial
 
 import panel as pn
@@ -31,6 +32,9 @@ from seatdyn.explorer.views import Views
 from seatdyn.explorer.widgets import TextView, fmt, html
 
 __all__ = ["Explorer", "create_app"]
+
+#: worker threads of the computations (all sessions; the machine has 2 cores)
+_WORKERS = ThreadPoolExecutor(max_workers=2, thread_name_prefix="seatdyn-explore")
 
 
 class Explorer(SessionActions):
@@ -228,31 +232,36 @@ class Explorer(SessionActions):
 
     # ------------------------------------------------------------------ computing
     def request_update(self) -> None:
-        """Recompute in a worker thread; update the views when done (newest request wins)."""
+        """Recompute in a worker thread; update the views when done (newest request wins).
+
+        The computation is handed to the worker at once (not at the event loop's next turn, after
+        Bokeh has answered the browser's message): the update's first milliseconds.
+        """
         self._gen += 1
         set_nodelay(self._doc)  # the update goes out at once (no wait for the browser's delayed ACK)
         t_event, self._t_event = getattr(self, "_t_event", None) or time.perf_counter(), None
         state = (dict(self.changes), list(self.sidebar.responses.value), self.grav,
                  self.views.mode_select.value, self.ods_freq, self._changed_text())
-        pn.state.execute(partial(self._compute, self._gen, state, t_event))
-
-    async def _compute(self, gen, state, t_event):
         t0 = time.perf_counter()
+        job = _WORKERS.submit(self._work, state, self.base, self.base_name, self.base_an, self.base_eq)
+        pn.state.execute(partial(self._compute, self._gen, job, state[2], (t0, t_event)))
+
+    @staticmethod
+    def _work(state, base, base_name, base_an, base_eq):
+        """The model, analysis, equilibrium and view data of ``state`` (in the worker thread)."""
         changes, responses, grav, mode, ods_freq, changed = state
-        base, base_name, base_an, base_eq = self.base, self.base_name, self.base_an, self.base_eq
+        p = M.build(base, changes)
+        eq = S.equilibrium(p, base_name, grav)
+        an = M.analyse(p, responses, eq.linear if eq is not None else None)
+        b_an = base_an
+        if any(r not in b_an.frf for r in responses):
+            b_an = M.analyse(base, responses, base_eq.linear if base_eq is not None else None)
+        return p, an, eq, V.prepare(an, b_an, responses, mode, ods_freq, changed, S.equilibrium_text(eq, grav))
 
-        def work():
-            p = M.build(base, changes)
-            eq = S.equilibrium(p, base_name, grav)
-            an = M.analyse(p, responses, eq.linear if eq is not None else None)
-            b_an = base_an
-            if any(r not in b_an.frf for r in responses):
-                b_an = M.analyse(base, responses, base_eq.linear if base_eq is not None else None)
-            return p, an, eq, V.prepare(an, b_an, responses, mode, ods_freq, changed,
-                                            S.equilibrium_text(eq, grav))
-
+    async def _compute(self, gen, job, grav, times):
+        t0, t_event = times
         try:
-            p, an, eq, view = await asyncio.to_thread(work)
+            p, an, eq, view = await asyncio.wrap_future(job)
         except Exception as exc:  # noqa: BLE001
             self._doc.add_next_tick_callback(partial(self._failed, exc, grav))
             return
