@@ -6,8 +6,9 @@ drags the k3 slider ``--releases`` times (default 15) and prints the median and 
 from the pointerup to the moment the page shows the new first hip peak AND the new mode table and
 the next frame has been rendered (the plots repaint in it), both in page time (``performance.now()``).
 At that moment the data of the FRF magnitude/phase, mode-shape and ODS plots must be new too (the
-update is one message; the benchmark checks it in the page and stops if one is not).  Beside it, as the named baseline of the same run, the
-server's own share (compute in the worker thread + building the update) as the page reports it.
+update is one message; the benchmark checks it in the page and stops if one is not).  Beside it, as
+the named baseline of the same run, the server's own share (compute in the worker thread + building
+the update) as the page reports it.
 
 ``--trace FILE`` records a Chrome DevTools performance trace of the releases (open it in
 chrome://tracing or the DevTools Performance panel); ``--json`` prints the numbers as JSON;
@@ -100,7 +101,10 @@ window.__sdArmSeat = function () {
     o.disconnect();
     requestAnimationFrame(() => {
       const ch = new MessageChannel();
-      ch.port1.onmessage = () => { window.__sdSeatPainted = performance.now(); window.__sdSeatStale = window.__sdStale(snap); };
+      ch.port1.onmessage = () => {
+        window.__sdSeatPainted = performance.now();
+        window.__sdSeatStale = window.__sdStale(snap);
+      };
       ch.port2.postMessage(0);
     });
   });
