@@ -74,6 +74,25 @@ try {
 } catch (e) { /* not this BokehJS: nothing to tune */ }
 """
 
+#: A slider press and release set ``cursor`` (noUiSlider) and ``user-select`` (BokehJS's slider) on
+#: ``<body>``: inherited properties, so the style of the whole page (~2500 elements) was recalculated,
+#: 10-17 ms of the browser's main thread at the release while the server computes (2 cores).  Here
+#: neither is written: text selection during a drag is already prevented by noUiSlider (its
+#: ``selectstart`` handler); the cursor follows the element under the pointer while dragging.
+_SLIDER_JS = """
+try {
+  const W = Bokeh.Widgets;
+  let p = W && W.Slider ? W.Slider.prototype.default_view.prototype : null;
+  while (p && !Object.prototype.hasOwnProperty.call(p, "_toggle_user_select")) { p = Object.getPrototypeOf(p); }
+  if (p && !p.__sdQuiet) { p._toggle_user_select = function () {}; p.__sdQuiet = true; }
+  const st = document.body.style;
+  const own = Object.getOwnPropertyDescriptor(st, "cursor");  // Chrome reports CSS properties as own values
+  if (!(own && own.set)) {
+    Object.defineProperty(st, "cursor", {configurable: true, get() { return ""; }, set(v) {}});
+  }
+} catch (e) { /* another BokehJS: left as it is */ }
+"""
+
 _SHAPE_COLS = ("x0", "z0", "dx", "dz", "dx90", "dz90", "x", "z")
 
 
@@ -180,6 +199,7 @@ class Views:
         self.animate.jscallback(value="if (window.__sdAnim) { window.__sdAnim.on = cb_obj.active; }")
         if doc is not None:
             doc.js_on_event("document_ready", CustomJS(code=_STYLESHEET_JS))
+            doc.js_on_event("document_ready", CustomJS(code=_SLIDER_JS))
             doc.js_on_event("document_ready", CustomJS(args={"a": self.src_mode, "b": self.src_ods},
                                                        code=_ANIMATE_JS))
         self.mode_select = pn.widgets.Select(name="mode", options={}, width=330, css_classes=["sd-mode-select"])
