@@ -282,8 +282,14 @@ def trace_cpu(path: str) -> list:
     main = {k for k, v in names.items() if v == "CrRendererMain"}
     marks = sorted((e["ts"], e["name"]) for e in ev
                    if e.get("name") in ("sd-up", "sd-painted") and e.get("ph") in "RIn")
-    tasks = [e for e in ev if e.get("ph") == "X" and (e["pid"], e["tid"]) in main and e["name"] in
-             ("RunTask", "ThreadControllerImpl::RunTask") and "tdur" in e]
+    tasks = sorted((e for e in ev if e.get("ph") == "X" and (e["pid"], e["tid"]) in main and e["name"] in
+                    ("RunTask", "ThreadControllerImpl::RunTask") and "tdur" in e), key=lambda e: (e["ts"], -e["dur"]))
+    top, end = [], -1.0  # outermost tasks only (this Chromium nests a RunTask in each ThreadControllerImpl::RunTask)
+    for t in tasks:
+        if t["ts"] >= end:
+            top.append(t)
+            end = t["ts"] + t["dur"]
+    tasks = top
     out, up = [], None
     for ts, name in marks:
         if name == "sd-up":
