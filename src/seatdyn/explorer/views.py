@@ -58,6 +58,41 @@ if (window.__sdAnim === undefined) {
 }
 """ % (HOLD_MS, HOLD_MS, FRAMES, FRAMES, INTERVAL_MS)
 
+#: BokehJS re-writes every renderer's position stylesheet (``InlineStyleSheet.replace``) at every
+#: paint, with the same text when nothing moved, and then reads the renderer's CSS variables
+#: (``getComputedStyle``): each renderer of a repainted figure paid a style recalculation of the
+#: page (~0.6-1 ms each, ~30 per update here).  Writing a stylesheet only when its text changes
+#: leaves the same DOM and removes them.  Another BokehJS without this class: left as it is.
+_STYLESHEET_JS = """
+try {
+  const P = Bokeh.require("core/dom").InlineStyleSheet.prototype;
+  if (P._update && !P.__sdSameText) {
+    const update = P._update;
+    P._update = function (css) { if (this.el.textContent !== css) { update.call(this, css); } };
+    P.__sdSameText = true;
+  }
+} catch (e) { /* not this BokehJS: nothing to tune */ }
+"""
+
+#: A slider press and release set ``cursor`` (noUiSlider) and ``user-select`` (BokehJS's slider) on
+#: ``<body>``: inherited properties, so the style of the whole page (~2500 elements) was recalculated,
+#: 10-17 ms of the browser's main thread at the release while the server computes (2 cores).  Here
+#: neither is written: text selection during a drag is already prevented by noUiSlider (its
+#: ``selectstart`` handler); the cursor follows the element under the pointer while dragging.
+_SLIDER_JS = """
+try {
+  const W = Bokeh.Widgets;
+  let p = W && W.Slider ? W.Slider.prototype.default_view.prototype : null;
+  while (p && !Object.prototype.hasOwnProperty.call(p, "_toggle_user_select")) { p = Object.getPrototypeOf(p); }
+  if (p && !p.__sdQuiet) { p._toggle_user_select = function () {}; p.__sdQuiet = true; }
+  const st = document.body.style;
+  const own = Object.getOwnPropertyDescriptor(st, "cursor");  // Chrome reports CSS properties as own values
+  if (!(own && own.set)) {
+    Object.defineProperty(st, "cursor", {configurable: true, get() { return ""; }, set(v) {}});
+  }
+} catch (e) { /* another BokehJS: left as it is */ }
+"""
+
 _SHAPE_COLS = ("x0", "z0", "dx", "dz", "dx90", "dz90", "x", "z")
 
 
@@ -67,9 +102,7 @@ def _set_columns(src: ColumnDataSource, data: dict, keep=()) -> None:
     same = (set(old) == set(data) and all(len(old[k]) == len(data[k]) for k in data)
             and all(_equal(old[k], data[k]) for k in keep))
     if same and keep:
-        # as lists: inside the one JSON message (arrays go as binary buffers, one websocket frame each,
-        # which the loaded server sends over tens of ms)
-        rest = {k: _as_list(v) for k, v in data.items() if k not in keep}
+        rest = {k: _wire(v) for k, v in data.items() if k not in keep}
         if rest:
             src.data.update(rest)
     else:
@@ -87,11 +120,18 @@ def _nice_ceil(v: float) -> float:
     return float(10.0 ** (k + 1))
 
 
-def _as_list(v):
+#: arrays of at least this many values go to the browser as binary buffers (float64, no text
+#: conversion: Bokeh encodes a list element by element in Python, ~9 ms for the FRF curves of one
+#: update); shorter ones (shape columns) as lists inside the JSON message
+BINARY_MIN = 64
+
+
+def _wire(v):
+    """A column as it is sent: a float64 array (binary buffer) when long, else a list."""
     if isinstance(v, np.ndarray):
-        return v.tolist()
+        return np.ascontiguousarray(v, dtype=float) if v.size >= BINARY_MIN else v.tolist()
     if isinstance(v, list) and v and isinstance(v[0], np.ndarray):
-        return [a.tolist() for a in v]
+        return [_wire(a) for a in v]
     return v
 
 
@@ -120,7 +160,8 @@ class Views:
     def __init__(self, doc, on_tap):
         self._on_tap_cb = on_tap
         tools = "pan,wheel_zoom,box_zoom,reset,save,tap"
-        self.src_cur = ColumnDataSource(dict(xs=[], ys=[], ph=[], color=[], label=[]))
+        # names: the benchmark (benchmarks/bench_explorer.py) checks in the browser that these changed
+        self.src_cur = ColumnDataSource(dict(xs=[], ys=[], ph=[], color=[], label=[]), name="sd-src-frf")
         self.src_base = ColumnDataSource(dict(xs=[], ys=[], ph=[], color=[], label=[]))
         self.src_meas = ColumnDataSource(dict(f=[], mag=[], ph=[]))
         # fixed ranges set by the server with the data: auto ranges (DataRange1d) are computed in the
@@ -150,13 +191,15 @@ class Views:
         fm.on_event(Tap, self._on_tap)
         self.fig_mag, self.fig_phase = fm, fp
 
-        self.fig_mode, self.src_mode = self._shape_fig("mode shape")
-        self.fig_ods, self.src_ods = self._shape_fig("ODS")
+        self.fig_mode, self.src_mode = self._shape_fig("mode shape", "sd-src-mode")
+        self.fig_ods, self.src_ods = self._shape_fig("ODS", "sd-src-ods")
         self.ods_text = FastText("ods", css_classes=["sd-ods"], width=330, height=22)
         self.mode_text = FastText("mode", css_classes=["sd-mode"], width=330, height=22)
         self.animate = pn.widgets.Toggle(name="animate", value=True, width=100, css_classes=["sd-animate"])
         self.animate.jscallback(value="if (window.__sdAnim) { window.__sdAnim.on = cb_obj.active; }")
         if doc is not None:
+            doc.js_on_event("document_ready", CustomJS(code=_STYLESHEET_JS))
+            doc.js_on_event("document_ready", CustomJS(code=_SLIDER_JS))
             doc.js_on_event("document_ready", CustomJS(args={"a": self.src_mode, "b": self.src_ods},
                                                        code=_ANIMATE_JS))
         self.mode_select = pn.widgets.Select(name="mode", options={}, width=330, css_classes=["sd-mode-select"])
@@ -167,7 +210,7 @@ class Views:
         self.table = FastText("table", css_classes=["sd-modes"], width=480, height=260)
         self.seat_text = FastText("seat", "<i>load a floor PSD for the SEAT value</i>", css_classes=["sd-seat"],
                                   sizing_mode="stretch_width", height=190)
-        self.src_map = ColumnDataSource(dict(i=[], j=[], seat=[], k3f=[], k4f=[]))
+        self.src_map = ColumnDataSource(dict(i=[], j=[], seat=[], k3f=[], k4f=[]), name="sd-src-map")
         n = len(M.SEAT_MAP_FACTORS)
         fmap = figure(height=260, width=300, tools="hover,save", title="SEAT map (k3, k4 factors)",
                       x_range=(-0.5, n - 0.5), y_range=(-0.5, n - 0.5), x_axis_label="k3 factor",
@@ -184,12 +227,12 @@ class Views:
         self.timing = FastText("timing", css_classes=["sd-timing"], width=400, height=22)
 
     @staticmethod
-    def _shape_fig(title):
+    def _shape_fig(title, name):
         # fixed ranges (set with each shape): auto ranges would follow the animation and send two range
         # changes per frame and figure back to the server
         f = figure(height=320, width=330, tools="pan,wheel_zoom,reset,save", title=title,
                    x_range=Range1d(-0.4, 1.2), y_range=Range1d(-0.5, 1.1), x_axis_label="x [m]", y_axis_label="z [m]")
-        src = ColumnDataSource({k: [] for k in _SHAPE_COLS})
+        src = ColumnDataSource({k: [] for k in _SHAPE_COLS}, name=name)
         f.line("x0", "z0", source=src, color="#bbbbbb", line_width=2)
         f.line("x", "z", source=src, color="#1f77b4", line_width=3)
         return f, src
