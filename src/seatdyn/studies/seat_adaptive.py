@@ -151,6 +151,15 @@ def _poles_in_band(params: Params, response: str, lo: float, hi: float):
     return poles, lm
 
 
+def _modal_frf(lm, response: str):
+    """``H_of_f`` of one linear model: modal superposition, checked against the direct solution at
+    each call's ends, middle and largest response (recomputed directly where they differ)."""
+    from seatdyn.analysis.batch import LinearBatch
+
+    batch = LinearBatch.from_model(lm)
+    return lambda f: batch.frf_modal(f, [response])[0][0, 0]
+
+
 def seat_value_adaptive(params: Params, floor, weighting: str, response: str, fmin: float | None = None,
                         fmax: float | None = None, *, rtol: float = SEAT_RTOL,
                         points_per_decade: int = 100) -> SeatValue:
@@ -182,7 +191,6 @@ def seat_value_adaptive(params: Params, floor, weighting: str, response: str, fm
     SeatValue
         SEAT [-], weighted floor and seat r.m.s. [m/s^2], the estimated error and convergence.
     """
-    from seatdyn.analysis.frf import frf
     from seatdyn.signals.weighting import get_weighting
 
     w = get_weighting(weighting).name
@@ -190,7 +198,7 @@ def seat_value_adaptive(params: Params, floor, weighting: str, response: str, fm
     grid = comfort_grid(floor, fmin, fmax, max(10, int(points_per_decade)))
     lo, hi = float(grid[0]), float(grid[-1])
     poles, lm = _poles_in_band(params, response, lo, hi)
-    r = adaptive_seat_integrals(lambda f: frf(lm, f, [response]).values[0, 0], floor, w, lo, hi, poles,
+    r = adaptive_seat_integrals(_modal_frf(lm, response), floor, w, lo, hi, poles,
                                 rtol=rtol, points_per_decade=points_per_decade)
     if not r["den"] > 0:
         raise ParameterError(f"floor_psd: the weighted floor power over {lo:.6g}-{hi:.6g} Hz is zero")
@@ -233,7 +241,6 @@ def adaptive_map_grid(params: Params, k3_factors, k4_factors, floor, weighting: 
     ndarray, shape (n_freq,)
         Frequencies [Hz], ascending, for :func:`seatdyn.studies.seatmap.seat_map`.
     """
-    from seatdyn.analysis.frf import frf
     from seatdyn.signals.weighting import get_weighting
 
     w = get_weighting(weighting).name
@@ -245,7 +252,7 @@ def adaptive_map_grid(params: Params, k3_factors, k4_factors, floor, weighting: 
     for a, b in {(1.0, 1.0), (f3[0], f4[0]), (f3[0], f4[-1]), (f3[-1], f4[0]), (f3[-1], f4[-1])}:
         p = params if (a, b) == (1.0, 1.0) else apply_overrides(params, scales=[("k3", a), ("k4", b)])
         poles, lm = _poles_in_band(p, response, lo, hi)
-        r = adaptive_seat_integrals(lambda f, lm=lm: frf(lm, f, [response]).values[0, 0], floor, w, lo, hi, poles,
+        r = adaptive_seat_integrals(_modal_frf(lm, response), floor, w, lo, hi, poles,
                                     rtol=rtol, points_per_decade=points_per_decade)
         grids.append(r["freq"])
     return np.unique(np.concatenate(grids))

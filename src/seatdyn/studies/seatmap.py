@@ -26,7 +26,7 @@ import numpy as np
 from seatdyn._arrays import freeze_fields
 from seatdyn.errors import DataError, ParameterError, check_range
 from seatdyn.model.params import Params
-from seatdyn.model.changes import apply_overrides
+from seatdyn.studies.variations import by_factor, parameter_vectors
 
 __all__ = ["SeatValue", "SeatMap", "comfort_grid", "seat_value", "seat_map", "weighted_floor_rms",
            "DEFAULT_POINTS_PER_DECADE", "BATCH", "check_seat_map_budget"]
@@ -143,14 +143,19 @@ def weighted_floor_rms(freq, floor, weighting: str) -> float:
     return float(np.sqrt(np.trapezoid(w2g, freq)))
 
 
-def _seat_batch(params_list, freq, floor, weighting, response, progress=None) -> np.ndarray:
-    from seatdyn.analysis.batch import linear_batch
+def _seat_batch(params_list, freq, floor, weighting, response, progress=None, *, head=None) -> np.ndarray:
+    """SEAT of each model: ``params_list`` a sequence of Params, or parameter vectors (N, n_params)
+    of the model ``head``.  FRFs by modal superposition, checked against the direct solution
+    (:meth:`~seatdyn.analysis.batch.LinearBatch.frf_modal`)."""
+    from seatdyn.analysis.batch import LinearBatch, linear_batch
     from seatdyn.signals.comfort import seat_value_from_frf
 
     ft, gt = _table(floor)
     out = np.empty(len(params_list))
     for i in range(0, len(params_list), BATCH):
-        H = linear_batch(params_list[i:i + BATCH]).frf_direct(freq, [response])[:, 0]
+        part = params_list[i:i + BATCH]
+        batch = linear_batch(part) if head is None else LinearBatch.from_vectors(head, part)
+        H = batch.frf_modal(freq, [response])[0][:, 0]
         out[i:i + BATCH] = np.atleast_1d(seat_value_from_frf(freq, H, ft, gt, weighting))
         if progress is not None:
             progress(min(i + BATCH, len(params_list)), len(params_list))
@@ -328,8 +333,10 @@ def seat_map(params: Params, k3_factors, k4_factors, floor, weighting: str, resp
         raise DataError(f"k3 = {params.k3:.6g}, k4 = {params.k4:.6g} [N/m]: factors need positive springs")
     freq = np.asarray(freq, dtype=float)
     check_seat_map_budget(f3.size, f4.size, freq.size)
-    grid = [apply_overrides(params, scales=[("k3", a), ("k4", b)]) for a in f3 for b in f4]
-    seat = _seat_batch(grid + [params], freq, floor, w, response, progress=progress)
+    # the map's models (and the start, last) as parameter vectors, k3 and k4 scaled column-wise
+    table = np.array([(a, b) for a in f3 for b in f4] + [(1.0, 1.0)])
+    P, _, _ = parameter_vectors(params, (by_factor("k3", f3), by_factor("k4", f4)), table)
+    seat = _seat_batch(P, freq, floor, w, response, progress=progress, head=params.head)
     return SeatMap(label=label, k3_factors=f3, k4_factors=f4, k3=f3 * params.k3, k4=f4 * params.k4,
                    seat=seat[:-1].reshape(f3.size, f4.size), seat_start=float(seat[-1]),
                    a_w_floor=weighted_floor_rms(freq, floor, w), weighting=w, response=response)
