@@ -308,9 +308,10 @@ def main(argv=None) -> int:
     ap.add_argument("--trace", metavar="FILE")
     ap.add_argument("--settled", action="store_true")
     ap.add_argument("--seat", action="store_true", help="load a floor PSD: SEAT value and map update too")
+    ap.add_argument("--preset", default=PRESET, help=f"preset name or TOML file to explore (default {PRESET})")
     ap.add_argument("--json", action="store_true")
     args = ap.parse_args(argv)
-    r = measure(args.releases, args.trace, args.settled, seat=args.seat)
+    r = measure(args.releases, args.trace, args.settled, preset=args.preset, seat=args.seat)
     t = r["release_to_views_ms"]
     srv = [sum(s) for s in r["server_ms"] if s]
     r.update(median_ms=statistics.median(t), min_ms=min(t), max_ms=max(t), target_ms=TARGET_MS,

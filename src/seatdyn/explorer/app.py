@@ -270,6 +270,8 @@ class Explorer(SessionActions):
         if gen != self._gen:
             return
         self._doc.add_next_tick_callback(partial(self._render, gen, p, an, eq, view, (t0, t1, t_event)))
+        if self.floor is not None:  # SEAT starts now, in its thread, while the views go out
+            pn.state.execute(partial(self._compute_seat, gen, p, grav if eq is not None else None))
 
     def _failed(self, exc, grav):
         """The CLI's message; gravity options that gave no equilibrium return to the last good ones."""
@@ -284,15 +286,13 @@ class Explorer(SessionActions):
             return
         self._grav_ok = view["grav"]
         with pn.io.hold(self._doc):  # one patch to the browser: one layout pass there
-            ok, _ = self._guard(self._render_views, p, an, eq, view)
+            self._guard(self._render_views, p, an, eq, view)
             t2 = time.perf_counter()
             self.last_timing = {"compute_ms": 1e3 * (times[1] - times[0]), "render_ms": 1e3 * (t2 - times[1])}
             self.views.timing.object = (f"<small class='sd-timing-text'>server: compute "
                                         f"{self.last_timing['compute_ms']:.1f} ms (worker thread), views "
                                         f"{self.last_timing['render_ms']:.1f} ms; event to views "
                                         f"{1e3 * (t2 - times[2]):.1f} ms</small>")
-        if ok and self.floor is not None:
-            pn.state.execute(partial(self._compute_seat, gen, p, view["grav"] if eq is not None else None))
 
     def _render_views(self, p, an, eq, view):
         self.params, self.an, self.eq, self.base_an = p, an, eq, view["base_an"]
