@@ -103,6 +103,9 @@ class SessionActions:
         """
         ok, floor = self._guard(M.read_floor_psd, path)
         if ok:
+            from seatdyn.explorer import seat_worker
+
+            seat_worker.start()  # the SEAT process starts and warms up now, not at the first release
             self.floor = floor
             self.info(f"floor PSD {os.path.basename(path)} loaded")
             self.request_update()

@@ -7,7 +7,8 @@ adapters :mod:`seatdyn.explorer.model` and :mod:`seatdyn.explorer.settled`.
 Computation runs in a worker thread (:data:`_WORKERS`) off the server's event loop; the
 views are then updated in one document callback under ``pn.io.hold`` (one message to the
 browser).  Stale results (a newer request came in while computing) are dropped.  The SEAT value
-and map follow asynchronously after the FRF views (they take longer).  Any error of the library
+and map are computed meanwhile in a second process (:mod:`~seatdyn.explorer.seat_worker`) and
+follow when they are ready.  Any error of the library
 shows the CLI's one-line message at the top of the page; an unexpected one too (with its type),
 and the server keeps serving.
 """
@@ -22,6 +23,7 @@ from functools import partial
 import panel as pn
 
 from seatdyn.explorer import model as M
+from seatdyn.explorer import seat_worker
 from seatdyn.explorer import settled as S
 from seatdyn.explorer import viewdata as V
 from seatdyn.explorer.actions import SessionActions
@@ -242,21 +244,33 @@ class Explorer(SessionActions):
         t_event, self._t_event = getattr(self, "_t_event", None) or time.perf_counter(), None
         state = (dict(self.changes), list(self.sidebar.responses.value), self.grav,
                  self.views.mode_select.value, self.ods_freq, self._changed_text())
+        sb = self.sidebar
+        seat = (self.floor, sb.weighting.value, sb.seat_response.value) if self.floor is not None else None
         t0 = time.perf_counter()
-        job = _WORKERS.submit(self._work, state, self.base, self.base_name, self.base_an, self.base_eq)
+        job = _WORKERS.submit(self._work, state, self.base, self.base_name, self.base_an, self.base_eq, seat)
         pn.state.execute(partial(self._compute, self._gen, job, state[2], (t0, t_event)))
 
     @staticmethod
-    def _work(state, base, base_name, base_an, base_eq):
-        """The model, analysis, equilibrium and view data of ``state`` (in the worker thread)."""
+    def _work(state, base, base_name, base_an, base_eq, seat=None):
+        """The model, analysis, equilibrium and view data of ``state`` (in the worker thread).
+
+        With ``seat`` = (floor PSD, weighting, response), the model's SEAT value and map are first
+        handed to the SEAT process (:mod:`~seatdyn.explorer.seat_worker`), which computes them
+        meanwhile; the view data then carry its future (``view["seat_future"]``).
+        """
         changes, responses, grav, mode, ods_freq, changed = state
         p = M.build(base, changes)
+        fut = None
+        if seat is not None:
+            fut = seat_worker.submit(p, *seat, base_name, grav if grav.on else None)
         eq = S.equilibrium(p, base_name, grav)
         an = M.analyse(p, responses, eq.linear if eq is not None else None)
         b_an = base_an
         if any(r not in b_an.frf for r in responses):
             b_an = M.analyse(base, responses, base_eq.linear if base_eq is not None else None)
-        return p, an, eq, V.prepare(an, b_an, responses, mode, ods_freq, changed, S.equilibrium_text(eq, grav))
+        view = V.prepare(an, b_an, responses, mode, ods_freq, changed, S.equilibrium_text(eq, grav))
+        view["seat_future"] = fut
+        return p, an, eq, view
 
     async def _compute(self, gen, job, grav, times):
         t0, t_event = times
@@ -270,8 +284,8 @@ class Explorer(SessionActions):
         if gen != self._gen:
             return
         self._doc.add_next_tick_callback(partial(self._render, gen, p, an, eq, view, (t0, t1, t_event)))
-        if self.floor is not None:  # SEAT starts now, in its thread, while the views go out
-            pn.state.execute(partial(self._compute_seat, gen, p, grav if eq is not None else None))
+        if view["seat_future"] is not None:  # SEAT is being computed in its process: shown when it comes
+            pn.state.execute(partial(self._await_seat, gen, view["seat_future"]))
 
     def _failed(self, exc, grav):
         """The CLI's message; gravity options that gave no equilibrium return to the last good ones."""
@@ -318,39 +332,25 @@ class Explorer(SessionActions):
         if getattr(self, "an", None) is not None:
             self._guard(lambda: self.views.show_ods(V.ods_data(self.an, self.ods_freq)))
 
-    async def _compute_seat(self, gen, p, grav):
-        """SEAT and its map of ``p`` (``grav`` given: about each map model's own static equilibrium).
+    async def _await_seat(self, gen, fut):
+        """Show the SEAT value and map of request ``gen`` when its computation ends.
 
         About the nominal posture as ``seatdyn comfort``, or under the page's gravity options as
-        ``seatdyn sensitivity --output seat --settled``.  One computation at a time, the newest request
-        next (a settled map whose models fail to settle takes seconds in the library's scalar fallback:
-        requests of older slider positions are dropped).
+        ``seatdyn sensitivity --output seat --settled``.  A newer request cancels this one if it has
+        not started (a settled map whose models fail to settle takes seconds: requests of older
+        slider positions are dropped, not queued).
         """
-        self._seat_request = (gen, p, grav)
-        if getattr(self, "_seat_busy", False):
+        prev, self._seat_future = getattr(self, "_seat_future", None), fut
+        if prev is not None and prev is not fut:
+            prev.cancel()
+        try:
+            sv, mp = await asyncio.wrap_future(fut)
+        except asyncio.CancelledError:
             return
-        self._seat_busy = True
-        try:
-            while self._seat_request is not None:
-                (gen, p, grav), self._seat_request = self._seat_request, None
-                if gen == self._gen:
-                    await self._seat_once(gen, p, grav)
-        finally:
-            self._seat_busy = False
-
-    async def _seat_once(self, gen, p, grav):
-        sb = self.sidebar
-        floor, w, r, base_name = self.floor, sb.weighting.value, sb.seat_response.value, self.base_name
-
-        def work():
-            if grav is None:
-                return M.seat(p, floor, w, r), M.seat_map_small(p, floor, w, r)
-            return M.seat_settled(p, floor, w, r, S.settings(base_name, grav))
-
-        try:
-            sv, mp = await asyncio.to_thread(work)
         except Exception as exc:  # noqa: BLE001
-            if gen == self._gen:
+            if seat_worker.broken(fut) and gen == self._gen:  # the process died: again, in a thread
+                self.request_update()
+            elif gen == self._gen:
                 self._doc.add_next_tick_callback(partial(self._show_failure, exc))
             return
         if gen != self._gen:

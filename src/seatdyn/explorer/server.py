@@ -171,5 +171,8 @@ def serve(preset: str, host: str = "127.0.0.1", port: int = 5006, open_browser: 
         for sig, h in old.items():
             signal.signal(sig, h)
         server.stop()
+        from seatdyn.explorer import seat_worker
+
+        seat_worker.shutdown()
     print("seatdyn explore: stopped", file=stream, flush=True)
     return 0

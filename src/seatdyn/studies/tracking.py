@@ -5,6 +5,8 @@ See :mod:`seatdyn.studies.core` for the rules; docs/develop.md states the mode-n
 from __future__ import annotations
 
 
+import functools
+
 import numpy as np
 
 from seatdyn.analysis.batch import linear_batch, mac_cross
@@ -51,6 +53,15 @@ def _modes_of(p: Params):
     return fr[0], phi[0], batch.M[0]
 
 
+@functools.lru_cache(maxsize=1)
+def _reference_modes():
+    """The Sec. 4 baseline's nominal modes (a built-in preset: read and analysed once per process)."""
+    out = _modes_of(load_preset(PAPER_BASELINE_PRESET))
+    for a in out:
+        a.setflags(write=False)
+    return out
+
+
 def paper_numbering(base: Params, modes=None):
     """The paper's mode numbers (Tables 4-9) of ``base``'s modes in ascending frequency order.
 
@@ -75,7 +86,7 @@ def paper_numbering(base: Params, modes=None):
     if base.head:
         return (), float("nan")
     fr, phi, M = _modes_of(base) if modes is None else modes
-    ref_fr, ref_phi, ref_M = _modes_of(load_preset(PAPER_BASELINE_PRESET))
+    ref_fr, ref_phi, ref_M = _reference_modes()
     rigid = (fr < RIGID_HZ)[None]
     mm, _ = mac_cross(phi[None], ref_phi, 0.5 * (M + ref_M)[None])
     ref, got = _assign(mm, rigid)
