@@ -53,3 +53,18 @@ def test_the_loader_names_stay_importable_from_params():
         assert getattr(params, name) is getattr(presets, name)
     with pytest.raises(AttributeError, match="no_such_name"):
         params.no_such_name  # noqa: B018
+
+
+def test_gravity_tables_of_an_edited_preset_file_are_read_again(tmp_path):
+    """The parsed [gravity] tables are kept per file version: an edit (new size or time) is seen at once."""
+    import os
+
+    from seatdyn.model.gravity import gravity_settings
+
+    f = tmp_path / "seat.toml"
+    f.write_text('[meta]\nextends = "mannequin-headless-baseline"\n[gravity]\ng = 9.0\n')
+    assert gravity_settings(str(f))[0].gravity == 9.0
+    f.write_text('[meta]\nextends = "mannequin-headless-baseline"\n[gravity]\ng = 1.625\n')
+    st = os.stat(f)
+    os.utime(f, ns=(st.st_atime_ns, st.st_mtime_ns + 1_000_000))  # even within the clock's resolution
+    assert gravity_settings(str(f))[0].gravity == 1.625
