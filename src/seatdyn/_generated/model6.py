@@ -1890,53 +1890,65 @@ def point_accels_block(buf, c, need, A, m):
     c_85 = c[85]
     c_86 = c[86]
     c_87 = c[87]
-    if need[0]:
-        for b in range(m):
-            xi_dd = buf[12, b]
-            zeta_dd = buf[13, b]
+    need0 = need[0] != 0
+    need1 = need[1] != 0
+    need2 = need[2] != 0
+    need3 = need[3] != 0
+    need4 = need[4] != 0
+    need5 = need[5] != 0
+    need6 = need[6] != 0
+    need7 = need[7] != 0
+    need8 = need[8] != 0
+    need9 = need[9] != 0
+    need10 = need[10] != 0
+    need11 = need[11] != 0
+    need12 = need[12] != 0
+    need13 = need[13] != 0
+    need14 = need[14] != 0
+    need15 = need[15] != 0
+    for b in range(m):
+        xi = buf[0, b]
+        zeta = buf[1, b]
+        th2 = buf[2, b]
+        th3 = buf[3, b]
+        th4 = buf[4, b]
+        ths = buf[5, b]
+        xi_d = buf[6, b]
+        zeta_d = buf[7, b]
+        th2_d = buf[8, b]
+        th3_d = buf[9, b]
+        th4_d = buf[10, b]
+        ths_d = buf[11, b]
+        xi_dd = buf[12, b]
+        zeta_dd = buf[13, b]
+        th2_dd = buf[14, b]
+        th3_dd = buf[15, b]
+        th4_dd = buf[16, b]
+        ths_dd = buf[17, b]
+        sin_th2 = buf[18, b]
+        cos_th2 = buf[19, b]
+        sin_th3 = buf[20, b]
+        cos_th3 = buf[21, b]
+        sin_th4 = buf[22, b]
+        cos_th4 = buf[23, b]
+        sin_ths = buf[24, b]
+        cos_ths = buf[25, b]
+        if need0:
             A[0, 0, b] = xi_dd
             A[0, 1, b] = zeta_dd
-    if need[1]:
-        for b in range(m):
-            th2_d = buf[8, b]
-            xi_dd = buf[12, b]
-            zeta_dd = buf[13, b]
-            th2_dd = buf[14, b]
-            sin_th2 = buf[18, b]
-            cos_th2 = buf[19, b]
+        if need1:
             y1_0 = c_78*th2_d**2
             A[1, 0, b] = c_78*sin_th2*th2_dd + cos_th2*y1_0 + xi_dd
             A[1, 1, b] = c_79*cos_th2*th2_dd + sin_th2*y1_0 + zeta_dd
-    if need[2]:
-        for b in range(m):
-            th2_d = buf[8, b]
-            xi_dd = buf[12, b]
-            zeta_dd = buf[13, b]
-            th2_dd = buf[14, b]
-            sin_th2 = buf[18, b]
-            cos_th2 = buf[19, b]
+        if need2:
             y2_0 = c_78*th2_d**2
             A[2, 0, b] = c_78*sin_th2*th2_dd + cos_th2*y2_0 + xi_dd
             A[2, 1, b] = c_79*cos_th2*th2_dd + sin_th2*y2_0 + zeta_dd
-    if need[3]:
-        for b in range(m):
-            th2_d = buf[8, b]
-            xi_dd = buf[12, b]
-            zeta_dd = buf[13, b]
-            th2_dd = buf[14, b]
-            sin_th2 = buf[18, b]
-            cos_th2 = buf[19, b]
+        if need3:
             y3_0 = c_52*th2_d**2
             A[3, 0, b] = c_52*sin_th2*th2_dd + cos_th2*y3_0 + xi_dd
             A[3, 1, b] = c_54*cos_th2*th2_dd + sin_th2*y3_0 + zeta_dd
-    if need[4]:
-        for b in range(m):
-            th2_d = buf[8, b]
-            xi_dd = buf[12, b]
-            zeta_dd = buf[13, b]
-            th2_dd = buf[14, b]
-            sin_th2 = buf[18, b]
-            cos_th2 = buf[19, b]
+        if need4:
             y4_0 = sin_th2*th2_dd
             y4_1 = th2_d**2
             y4_2 = cos_th2*y4_1
@@ -1944,115 +1956,45 @@ def point_accels_block(buf, c, need, A, m):
             y4_4 = sin_th2*y4_1
             A[4, 0, b] = c_1*y4_0 + c_1*y4_2 + c_32*y4_0 + c_32*y4_2 + xi_dd
             A[4, 1, b] = c_1*y4_4 + c_2*y4_3 + c_30*y4_3 + c_32*y4_4 + zeta_dd
-    if need[5]:
-        for b in range(m):
-            th3_d = buf[9, b]
-            xi_dd = buf[12, b]
-            zeta_dd = buf[13, b]
-            th3_dd = buf[15, b]
-            sin_th3 = buf[20, b]
-            cos_th3 = buf[21, b]
+        if need5:
             y5_0 = c_60*th3_d**2
             A[5, 0, b] = c_60*sin_th3*th3_dd + cos_th3*y5_0 + xi_dd
             A[5, 1, b] = c_62*cos_th3*th3_dd + sin_th3*y5_0 + zeta_dd
-    if need[6]:
-        for b in range(m):
-            th3_d = buf[9, b]
-            xi_dd = buf[12, b]
-            zeta_dd = buf[13, b]
-            th3_dd = buf[15, b]
-            sin_th3 = buf[20, b]
-            cos_th3 = buf[21, b]
+        if need6:
             y6_0 = c_38*th3_d**2
             A[6, 0, b] = c_38*sin_th3*th3_dd + cos_th3*y6_0 + xi_dd
             A[6, 1, b] = c_9*cos_th3*th3_dd + sin_th3*y6_0 + zeta_dd
-    if need[7]:
-        for b in range(m):
-            th3_d = buf[9, b]
-            th4_d = buf[10, b]
-            xi_dd = buf[12, b]
-            zeta_dd = buf[13, b]
-            th3_dd = buf[15, b]
-            th4_dd = buf[16, b]
-            sin_th3 = buf[20, b]
-            cos_th3 = buf[21, b]
-            sin_th4 = buf[22, b]
-            cos_th4 = buf[23, b]
+        if need7:
             y7_0 = c_38*th3_d**2
             y7_1 = c_64*th4_d**2
             A[7, 0, b] = c_38*sin_th3*th3_dd + c_64*sin_th4*th4_dd + cos_th3*y7_0 + cos_th4*y7_1 + xi_dd
             A[7, 1, b] = c_66*cos_th4*th4_dd + c_9*cos_th3*th3_dd + sin_th3*y7_0 + sin_th4*y7_1 + zeta_dd
-    if need[8]:
-        for b in range(m):
-            th3_d = buf[9, b]
-            th4_d = buf[10, b]
-            xi_dd = buf[12, b]
-            zeta_dd = buf[13, b]
-            th3_dd = buf[15, b]
-            th4_dd = buf[16, b]
-            sin_th3 = buf[20, b]
-            cos_th3 = buf[21, b]
-            sin_th4 = buf[22, b]
-            cos_th4 = buf[23, b]
+        if need8:
             y8_0 = c_38*th3_d**2
             y8_1 = c_39*th4_d**2
             A[8, 0, b] = c_38*sin_th3*th3_dd + c_39*sin_th4*th4_dd + cos_th3*y8_0 + cos_th4*y8_1 + xi_dd
             A[8, 1, b] = c_10*cos_th4*th4_dd + c_9*cos_th3*th3_dd + sin_th3*y8_0 + sin_th4*y8_1 + zeta_dd
-    if need[9]:
-        for b in range(m):
-            ths_d = buf[11, b]
-            ths_dd = buf[17, b]
-            sin_ths = buf[24, b]
-            cos_ths = buf[25, b]
+        if need9:
             y9_0 = ths_d**2
             A[9, 0, b] = c_80*(cos_ths*y9_0 + sin_ths*ths_dd)
             A[9, 1, b] = c_80*sin_ths*y9_0 + c_81*cos_ths*ths_dd
-    if need[10]:
-        for b in range(m):
-            ths_d = buf[11, b]
-            ths_dd = buf[17, b]
-            sin_ths = buf[24, b]
-            cos_ths = buf[25, b]
+        if need10:
             y10_0 = ths_d**2
             A[10, 0, b] = c_1*(cos_ths*y10_0 + sin_ths*ths_dd)
             A[10, 1, b] = c_1*sin_ths*y10_0 + c_30*cos_ths*ths_dd
-    if need[11]:
-        for b in range(m):
-            ths_d = buf[11, b]
-            ths_dd = buf[17, b]
-            sin_ths = buf[24, b]
-            cos_ths = buf[25, b]
+        if need11:
             y11_0 = ths_d**2
             A[11, 0, b] = c_2*(cos_ths*y11_0 + sin_ths*ths_dd)
             A[11, 1, b] = c_2*sin_ths*y11_0 + c_32*cos_ths*ths_dd
-    if need[12]:
-        for b in range(m):
-            ths_d = buf[11, b]
-            ths_dd = buf[17, b]
-            sin_ths = buf[24, b]
-            cos_ths = buf[25, b]
+        if need12:
             y12_0 = ths_d**2
             A[12, 0, b] = c_82*(cos_ths*y12_0 + sin_ths*ths_dd)
             A[12, 1, b] = c_82*sin_ths*y12_0 + c_83*cos_ths*ths_dd
-    if need[13]:
-        for b in range(m):
-            th3_d = buf[9, b]
-            xi_dd = buf[12, b]
-            zeta_dd = buf[13, b]
-            th3_dd = buf[15, b]
-            sin_th3 = buf[20, b]
-            cos_th3 = buf[21, b]
+        if need13:
             y13_0 = c_34*th3_d**2
             A[13, 0, b] = c_34*sin_th3*th3_dd + cos_th3*y13_0 + xi_dd
             A[13, 1, b] = c_3*cos_th3*th3_dd + sin_th3*y13_0 + zeta_dd
-    if need[14]:
-        for b in range(m):
-            th3_d = buf[9, b]
-            xi_dd = buf[12, b]
-            zeta_dd = buf[13, b]
-            th3_dd = buf[15, b]
-            sin_th3 = buf[20, b]
-            cos_th3 = buf[21, b]
+        if need14:
             y14_0 = sin_th3*th3_dd
             y14_1 = th3_d**2
             y14_2 = cos_th3*y14_1
@@ -2060,14 +2002,7 @@ def point_accels_block(buf, c, need, A, m):
             y14_4 = sin_th3*y14_1
             A[14, 0, b] = c_34*y14_0 + c_34*y14_2 + c_84*y14_0 + c_84*y14_2 + xi_dd
             A[14, 1, b] = c_3*y14_3 + c_34*y14_4 + c_84*y14_4 + c_85*y14_3 + zeta_dd
-    if need[15]:
-        for b in range(m):
-            th3_d = buf[9, b]
-            xi_dd = buf[12, b]
-            zeta_dd = buf[13, b]
-            th3_dd = buf[15, b]
-            sin_th3 = buf[20, b]
-            cos_th3 = buf[21, b]
+        if need15:
             y15_0 = sin_th3*th3_dd
             y15_1 = th3_d**2
             y15_2 = cos_th3*y15_1
@@ -2079,4 +2014,4 @@ def point_accels_block(buf, c, need, A, m):
 
 
 #: checksum of this module's generated code (names the compiled kernels in numba's cache)
-GENERATED_STAMP = 2030270268
+GENERATED_STAMP = 3131353341

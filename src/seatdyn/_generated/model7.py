@@ -2091,58 +2091,71 @@ def point_accels_block(buf, c, need, A, m):
     c_102 = c[102]
     c_103 = c[103]
     c_104 = c[104]
-    if need[0]:
-        for b in range(m):
-            xi_dd = buf[14, b]
-            zeta_dd = buf[15, b]
+    need0 = need[0] != 0
+    need1 = need[1] != 0
+    need2 = need[2] != 0
+    need3 = need[3] != 0
+    need4 = need[4] != 0
+    need5 = need[5] != 0
+    need6 = need[6] != 0
+    need7 = need[7] != 0
+    need8 = need[8] != 0
+    need9 = need[9] != 0
+    need10 = need[10] != 0
+    need11 = need[11] != 0
+    need12 = need[12] != 0
+    need13 = need[13] != 0
+    need14 = need[14] != 0
+    need15 = need[15] != 0
+    for b in range(m):
+        xi = buf[0, b]
+        zeta = buf[1, b]
+        th1 = buf[2, b]
+        th2 = buf[3, b]
+        th3 = buf[4, b]
+        th4 = buf[5, b]
+        ths = buf[6, b]
+        xi_d = buf[7, b]
+        zeta_d = buf[8, b]
+        th1_d = buf[9, b]
+        th2_d = buf[10, b]
+        th3_d = buf[11, b]
+        th4_d = buf[12, b]
+        ths_d = buf[13, b]
+        xi_dd = buf[14, b]
+        zeta_dd = buf[15, b]
+        th1_dd = buf[16, b]
+        th2_dd = buf[17, b]
+        th3_dd = buf[18, b]
+        th4_dd = buf[19, b]
+        ths_dd = buf[20, b]
+        sin_th1 = buf[21, b]
+        cos_th1 = buf[22, b]
+        sin_th2 = buf[23, b]
+        cos_th2 = buf[24, b]
+        sin_th3 = buf[25, b]
+        cos_th3 = buf[26, b]
+        sin_th4 = buf[27, b]
+        cos_th4 = buf[28, b]
+        sin_ths = buf[29, b]
+        cos_ths = buf[30, b]
+        if need0:
             A[0, 0, b] = xi_dd
             A[0, 1, b] = zeta_dd
-    if need[1]:
-        for b in range(m):
-            th2_d = buf[10, b]
-            xi_dd = buf[14, b]
-            zeta_dd = buf[15, b]
-            th2_dd = buf[17, b]
-            sin_th2 = buf[23, b]
-            cos_th2 = buf[24, b]
+        if need1:
             y1_0 = c_61*th2_d**2
             A[1, 0, b] = c_61*sin_th2*th2_dd + cos_th2*y1_0 + xi_dd
             A[1, 1, b] = c_64*cos_th2*th2_dd + sin_th2*y1_0 + zeta_dd
-    if need[2]:
-        for b in range(m):
-            th1_d = buf[9, b]
-            th2_d = buf[10, b]
-            xi_dd = buf[14, b]
-            zeta_dd = buf[15, b]
-            th1_dd = buf[16, b]
-            th2_dd = buf[17, b]
-            sin_th1 = buf[21, b]
-            cos_th1 = buf[22, b]
-            sin_th2 = buf[23, b]
-            cos_th2 = buf[24, b]
+        if need2:
             y2_0 = c_60*th1_d**2
             y2_1 = c_61*th2_d**2
             A[2, 0, b] = c_60*sin_th1*th1_dd + c_61*sin_th2*th2_dd + cos_th1*y2_0 + cos_th2*y2_1 + xi_dd
             A[2, 1, b] = c_63*cos_th1*th1_dd + c_64*cos_th2*th2_dd + sin_th1*y2_0 + sin_th2*y2_1 + zeta_dd
-    if need[3]:
-        for b in range(m):
-            th2_d = buf[10, b]
-            xi_dd = buf[14, b]
-            zeta_dd = buf[15, b]
-            th2_dd = buf[17, b]
-            sin_th2 = buf[23, b]
-            cos_th2 = buf[24, b]
+        if need3:
             y3_0 = c_73*th2_d**2
             A[3, 0, b] = c_73*sin_th2*th2_dd + cos_th2*y3_0 + xi_dd
             A[3, 1, b] = c_75*cos_th2*th2_dd + sin_th2*y3_0 + zeta_dd
-    if need[4]:
-        for b in range(m):
-            th2_d = buf[10, b]
-            xi_dd = buf[14, b]
-            zeta_dd = buf[15, b]
-            th2_dd = buf[17, b]
-            sin_th2 = buf[23, b]
-            cos_th2 = buf[24, b]
+        if need4:
             y4_0 = sin_th2*th2_dd
             y4_1 = th2_d**2
             y4_2 = cos_th2*y4_1
@@ -2150,115 +2163,45 @@ def point_accels_block(buf, c, need, A, m):
             y4_4 = sin_th2*y4_1
             A[4, 0, b] = c_1*y4_0 + c_1*y4_2 + c_40*y4_0 + c_40*y4_2 + xi_dd
             A[4, 1, b] = c_1*y4_4 + c_2*y4_3 + c_38*y4_3 + c_40*y4_4 + zeta_dd
-    if need[5]:
-        for b in range(m):
-            th3_d = buf[11, b]
-            xi_dd = buf[14, b]
-            zeta_dd = buf[15, b]
-            th3_dd = buf[18, b]
-            sin_th3 = buf[25, b]
-            cos_th3 = buf[26, b]
+        if need5:
             y5_0 = c_79*th3_d**2
             A[5, 0, b] = c_79*sin_th3*th3_dd + cos_th3*y5_0 + xi_dd
             A[5, 1, b] = c_81*cos_th3*th3_dd + sin_th3*y5_0 + zeta_dd
-    if need[6]:
-        for b in range(m):
-            th3_d = buf[11, b]
-            xi_dd = buf[14, b]
-            zeta_dd = buf[15, b]
-            th3_dd = buf[18, b]
-            sin_th3 = buf[25, b]
-            cos_th3 = buf[26, b]
+        if need6:
             y6_0 = c_46*th3_d**2
             A[6, 0, b] = c_46*sin_th3*th3_dd + cos_th3*y6_0 + xi_dd
             A[6, 1, b] = c_9*cos_th3*th3_dd + sin_th3*y6_0 + zeta_dd
-    if need[7]:
-        for b in range(m):
-            th3_d = buf[11, b]
-            th4_d = buf[12, b]
-            xi_dd = buf[14, b]
-            zeta_dd = buf[15, b]
-            th3_dd = buf[18, b]
-            th4_dd = buf[19, b]
-            sin_th3 = buf[25, b]
-            cos_th3 = buf[26, b]
-            sin_th4 = buf[27, b]
-            cos_th4 = buf[28, b]
+        if need7:
             y7_0 = c_46*th3_d**2
             y7_1 = c_83*th4_d**2
             A[7, 0, b] = c_46*sin_th3*th3_dd + c_83*sin_th4*th4_dd + cos_th3*y7_0 + cos_th4*y7_1 + xi_dd
             A[7, 1, b] = c_85*cos_th4*th4_dd + c_9*cos_th3*th3_dd + sin_th3*y7_0 + sin_th4*y7_1 + zeta_dd
-    if need[8]:
-        for b in range(m):
-            th3_d = buf[11, b]
-            th4_d = buf[12, b]
-            xi_dd = buf[14, b]
-            zeta_dd = buf[15, b]
-            th3_dd = buf[18, b]
-            th4_dd = buf[19, b]
-            sin_th3 = buf[25, b]
-            cos_th3 = buf[26, b]
-            sin_th4 = buf[27, b]
-            cos_th4 = buf[28, b]
+        if need8:
             y8_0 = c_46*th3_d**2
             y8_1 = c_47*th4_d**2
             A[8, 0, b] = c_46*sin_th3*th3_dd + c_47*sin_th4*th4_dd + cos_th3*y8_0 + cos_th4*y8_1 + xi_dd
             A[8, 1, b] = c_10*cos_th4*th4_dd + c_9*cos_th3*th3_dd + sin_th3*y8_0 + sin_th4*y8_1 + zeta_dd
-    if need[9]:
-        for b in range(m):
-            ths_d = buf[13, b]
-            ths_dd = buf[20, b]
-            sin_ths = buf[29, b]
-            cos_ths = buf[30, b]
+        if need9:
             y9_0 = ths_d**2
             A[9, 0, b] = c_97*(cos_ths*y9_0 + sin_ths*ths_dd)
             A[9, 1, b] = c_97*sin_ths*y9_0 + c_98*cos_ths*ths_dd
-    if need[10]:
-        for b in range(m):
-            ths_d = buf[13, b]
-            ths_dd = buf[20, b]
-            sin_ths = buf[29, b]
-            cos_ths = buf[30, b]
+        if need10:
             y10_0 = ths_d**2
             A[10, 0, b] = c_1*(cos_ths*y10_0 + sin_ths*ths_dd)
             A[10, 1, b] = c_1*sin_ths*y10_0 + c_38*cos_ths*ths_dd
-    if need[11]:
-        for b in range(m):
-            ths_d = buf[13, b]
-            ths_dd = buf[20, b]
-            sin_ths = buf[29, b]
-            cos_ths = buf[30, b]
+        if need11:
             y11_0 = ths_d**2
             A[11, 0, b] = c_2*(cos_ths*y11_0 + sin_ths*ths_dd)
             A[11, 1, b] = c_2*sin_ths*y11_0 + c_40*cos_ths*ths_dd
-    if need[12]:
-        for b in range(m):
-            ths_d = buf[13, b]
-            ths_dd = buf[20, b]
-            sin_ths = buf[29, b]
-            cos_ths = buf[30, b]
+        if need12:
             y12_0 = ths_d**2
             A[12, 0, b] = c_99*(cos_ths*y12_0 + sin_ths*ths_dd)
             A[12, 1, b] = c_100*cos_ths*ths_dd + c_99*sin_ths*y12_0
-    if need[13]:
-        for b in range(m):
-            th3_d = buf[11, b]
-            xi_dd = buf[14, b]
-            zeta_dd = buf[15, b]
-            th3_dd = buf[18, b]
-            sin_th3 = buf[25, b]
-            cos_th3 = buf[26, b]
+        if need13:
             y13_0 = c_42*th3_d**2
             A[13, 0, b] = c_42*sin_th3*th3_dd + cos_th3*y13_0 + xi_dd
             A[13, 1, b] = c_3*cos_th3*th3_dd + sin_th3*y13_0 + zeta_dd
-    if need[14]:
-        for b in range(m):
-            th3_d = buf[11, b]
-            xi_dd = buf[14, b]
-            zeta_dd = buf[15, b]
-            th3_dd = buf[18, b]
-            sin_th3 = buf[25, b]
-            cos_th3 = buf[26, b]
+        if need14:
             y14_0 = sin_th3*th3_dd
             y14_1 = th3_d**2
             y14_2 = cos_th3*y14_1
@@ -2266,14 +2209,7 @@ def point_accels_block(buf, c, need, A, m):
             y14_4 = sin_th3*y14_1
             A[14, 0, b] = c_101*y14_0 + c_101*y14_2 + c_42*y14_0 + c_42*y14_2 + xi_dd
             A[14, 1, b] = c_101*y14_4 + c_102*y14_3 + c_3*y14_3 + c_42*y14_4 + zeta_dd
-    if need[15]:
-        for b in range(m):
-            th3_d = buf[11, b]
-            xi_dd = buf[14, b]
-            zeta_dd = buf[15, b]
-            th3_dd = buf[18, b]
-            sin_th3 = buf[25, b]
-            cos_th3 = buf[26, b]
+        if need15:
             y15_0 = sin_th3*th3_dd
             y15_1 = th3_d**2
             y15_2 = cos_th3*y15_1
@@ -2285,4 +2221,4 @@ def point_accels_block(buf, c, need, A, m):
 
 
 #: checksum of this module's generated code (names the compiled kernels in numba's cache)
-GENERATED_STAMP = 680902204
+GENERATED_STAMP = 390970376

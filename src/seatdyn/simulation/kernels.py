@@ -21,8 +21,9 @@ the parameter-only subexpressions ``c = constants(p)`` computed once per run.  T
 are not computed inside the integration loop: each sample's q, q', q'', the sines and cosines
 ``accel`` left and the rail acceleration go to a small buffer, and every ``BLOCK`` samples
 ``_flush`` evaluates the body-point accelerations of the whole block (only of the points an
-output channel asks for: ``point_accels_block``, one loop over the samples per point, which the
-compiler vectorizes) and writes each channel's row in one contiguous run.  The loop
+output channel asks for: ``point_accels_block``, which reads the samples in place) and writes each
+channel's row in one contiguous run.  (A loop per point over the samples, which the compiler
+vectorizes, was measured too: as fast here, and 1 s more of first-ever compile.)  The loop
 then keeps its state in registers whatever the number of channels (a call per sample that
 takes the state arrays costs as much as the outputs themselves).
 """

@@ -16,8 +16,8 @@ imports SymPy).  Each generated module holds two flavours of every function:
   total mass times the identity, theta_s is decoupled with a constant inertia, and the Schur
   complement of the angle block is a constant diagonal plus constant x cos(th_i - th_j)
   couplings, so only a 3x3 (4x4 with head) LDL^T remains), and ``point_accels`` computes the
-  accelerations of the requested body points only (``point_accels_block``: the same code in one
-  loop per point over a block of samples, for the integrator's block-wise outputs).
+  accelerations of the requested body points only (``point_accels_block``: the same code over a block
+  of samples read in place, for the integrator's block-wise outputs).
 """
 from __future__ import annotations
 
@@ -539,9 +539,8 @@ def _fast_path(d) -> list:
         pts += [f"        {s} = {sc.doprint(e)}" for s, e in rp]
         pts += [f"        A[{ip}, {c_}] = {sc.doprint(rd[c_])}" for c_ in range(2)]
     pts += ["", ""]
-    # the same per point, over a block of samples held in the rows of buf: one loop per point whose
-    # body is the code above (same arithmetic, so the same results to the bit), which the compiler
-    # can vectorize across the samples
+    # the same over a block of samples held in the rows of buf (one column per sample): read in place,
+    # not copied per sample into q, q', q'' arrays; the same arithmetic, so the same results to the bit
     rows = {nm: i for i, nm in enumerate(q_names + qd_names + qdd_names)}
     for ia, sq in enumerate(angles):
         rows[f"sin_{sq}"] = 3 * n + 2 * ia
@@ -553,12 +552,12 @@ def _fast_path(d) -> list:
         for the body points with need[ip] != 0."""
     ''').strip("\n")]
     blk += [f"    {s} = c[{s.name[2:]}]" for s in used_c([e for b in blocks for e in b])]
+    blk += [f"    need{ip} = need[{ip}] != 0" for ip in range(len(blocks))]
+    blk += ["    for b in range(m):"]
+    blk += [f"        {nm} = buf[{i}, b]" for nm, i in rows.items()]
     for ip, b in enumerate(blocks):
         rp, rd = sp.cse(b, symbols=sp.numbered_symbols(f"y{ip}_"), optimizations="basic")
-        used = {x.name for x in set().union(*(e.free_symbols for _, e in rp), *(e.free_symbols for e in rd))}
-        loads = [nm for nm in rows if nm in used]
-        blk += [f"    if need[{ip}]:", "        for b in range(m):"]
-        blk += [f"            {nm} = buf[{rows[nm]}, b]" for nm in loads]
+        blk.append(f"        if need{ip}:")
         blk += [f"            {s} = {sc.doprint(e)}" for s, e in rp]
         blk += [f"            A[{ip}, {c_}, b] = {sc.doprint(rd[c_])}" for c_ in range(2)]
     blk += ["", ""]
