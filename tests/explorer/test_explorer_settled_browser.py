@@ -245,6 +245,12 @@ def test_gravity_and_occupant_options_match_the_cli(server, tmp_path):
             assert sorted(float(r[4]) for r in rows if r[4] != "\u2013") == sorted(
                 round(z, TABLE_DECIMALS) for z in cli["damping_ratios"])
             assert cli["frequencies_hz"] == scaled["frequencies_hz"]  # bit for bit, as the options give them
+            # the SEAT shown is about the equilibrium the views are about (it follows them, never a state
+            # that is not on the page): its note's hip sink is the page's
+            sink = _sink(_eq_text(page))[0]
+            page.wait_for_function("(s) => (window.__sdText('.sd-slot-seat') || '').includes('hip sink ' + s + ' mm')",
+                                   arg=sink, timeout=60_000)
+            assert "settled reading" in _seat_text(page)
             page.screenshot(path=os.path.join(shots, "explore-settled-after.png"), full_page=True)
         finally:
             browser.close()

@@ -168,6 +168,7 @@ class Explorer(SessionActions):
             self.syncing = False
         if first:  # the first views are built with the page (no empty figures, no round trip)
             self._gen += 1
+            self._shown_gen = self._gen
             view = V.prepare(base_an, base_an, list(self.sidebar.responses.value), None, None,
                                  self._changed_text(), S.equilibrium_text(eq, grav))
             self._render_views(p, base_an, eq, view)
@@ -254,16 +255,17 @@ class Explorer(SessionActions):
     def _work(state, base, base_name, base_an, base_eq, seat=None):
         """The model, analysis, equilibrium and view data of ``state`` (in the worker thread).
 
-        With ``seat`` = (floor PSD, weighting, response), the model's SEAT value and map are first
-        handed to the SEAT process (:mod:`~seatdyn.explorer.seat_worker`), which computes them
-        meanwhile; the view data then carry its future (``view["seat_future"]``).
+        With ``seat`` = (floor PSD, weighting, response), the model's SEAT value and map are handed to
+        the SEAT process (:mod:`~seatdyn.explorer.seat_worker`) as soon as the model is known to have
+        the views' equilibrium, and computed there meanwhile; the view data carry its future
+        (``view["seat_future"]``).
         """
         changes, responses, grav, mode, ods_freq, changed = state
         p = M.build(base, changes)
-        fut = None
-        if seat is not None:
-            fut = seat_worker.submit(p, *seat, base_name, grav if grav.on else None)
         eq = S.equilibrium(p, base_name, grav)
+        fut = None
+        if seat is not None:  # only for a model the views can show (one without equilibrium would keep the
+            fut = seat_worker.submit(p, *seat, base_name, grav if grav.on else None)  # process busy for nothing)
         an = M.analyse(p, responses, eq.linear if eq is not None else None)
         b_an = base_an
         if any(r not in b_an.frf for r in responses):
@@ -298,6 +300,7 @@ class Explorer(SessionActions):
     def _render(self, gen, p, an, eq, view, times):
         if gen != self._gen:
             return
+        self._shown_gen = gen  # the request whose views are on the page (SEAT follows it, see _render_seat)
         self._grav_ok = view["grav"]
         with pn.io.hold(self._doc):  # one patch to the browser: one layout pass there
             self._guard(self._render_views, p, an, eq, view)
@@ -348,17 +351,22 @@ class Explorer(SessionActions):
         except asyncio.CancelledError:
             return
         except Exception as exc:  # noqa: BLE001
-            if seat_worker.broken(fut) and gen == self._gen:  # the process died: again, in a thread
+            current = gen in (self._gen, getattr(self, "_shown_gen", None))
+            if seat_worker.broken(fut) and current:  # the process died: again, in a thread
                 self.request_update()
-            elif gen == self._gen:
+            elif current:
                 self._doc.add_next_tick_callback(partial(self._show_failure, exc))
-            return
-        if gen != self._gen:
             return
         self._doc.add_next_tick_callback(partial(self._render_seat, gen, sv, mp, V.seat_note(sv, mp)))
 
     def _render_seat(self, gen, sv, mp, note):
-        if gen == self._gen:
+        """Show SEAT of request ``gen`` if its views are the ones on the page.
+
+        Not only the newest request: when a newer one fails (its error shown, the page keeping the
+        last good state), or while it is still computing, the SEAT of the views on display is the one
+        to show; a SEAT of a state that is not on the page is never shown.
+        """
+        if gen == getattr(self, "_shown_gen", None):
             with pn.io.hold(self._doc):  # value, map and its colour scale in one message (one repaint)
                 self._guard(self.views.show_seat, sv, mp, note)
 
