@@ -70,3 +70,51 @@ def test_without_a_process_the_computation_runs_in_a_thread(monkeypatch):
     fut = W.submit(p, FLOOR, "Wk", "hip_z_abs", BASE, None)
     assert W._pool is None and W._broken
     _same(fut.result(timeout=60), (C.seat(p, FLOOR, "Wk", "hip_z_abs"), C.seat_map_small(p, FLOOR, "Wk", "hip_z_abs")))
+
+
+@pytest.mark.slow
+def test_the_worker_process_ends_with_the_server_even_when_the_server_is_killed(tmp_path):
+    """A server killed outright (SIGKILL: no clean-up runs) leaves no SEAT process behind."""
+    import os
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    code = ("import sys, time\n"
+            "from seatdyn.explorer import seat_worker as W\n"
+            "W.start()\n"
+            "W._pool.submit(W._warm).result(timeout=120)\n"
+            "print(*[p.pid for p in W._pool._processes.values()], flush=True)\n"
+            "time.sleep(600)\n")
+    srv = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, text=True)
+    try:
+        pids = [int(x) for x in srv.stdout.readline().split()]
+        assert pids
+        for pid in pids:
+            os.kill(pid, 0)  # alive while the server lives
+        srv.send_signal(signal.SIGKILL)
+        srv.wait(timeout=30)
+        deadline = time.monotonic() + 30
+        alive = pids
+        while alive and time.monotonic() < deadline:
+            time.sleep(0.1)
+            alive = [pid for pid in pids if _alive(pid)]
+        assert not alive, f"SEAT worker processes {alive} outlived the server"
+    finally:
+        if srv.poll() is None:
+            srv.kill()
+
+
+def _alive(pid):
+    import os
+
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    try:  # a zombie (exited, not yet reaped by init) counts as gone
+        with open(f"/proc/{pid}/stat") as fh:
+            return fh.read().split(")")[-1].split()[0] != "Z"
+    except OSError:
+        return False

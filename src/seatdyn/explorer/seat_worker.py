@@ -2,9 +2,10 @@
 
 SEAT and its small map take 7 ms about the nominal posture and about 20 ms about the static
 equilibrium (25 models settled), nearly all of it small NumPy operations that hold the GIL: in a
-thread beside the views' worker they slow both.  One worker process (``forkserver``, else
-``spawn``: the server runs threads, so no ``fork``) is started when the first floor PSD is loaded
-and warmed up with a small computation (imports, compiled kernels); each slider release then
+thread beside the views' worker they slow both.  One worker process (``spawn``: the server runs
+threads, so no ``fork``; a direct child of the server, which exits as soon as the server is gone,
+however it ended) is started when the first floor PSD is loaded and warmed up with a small
+computation (imports, compiled kernels); each slider release then
 sends it the model, the floor PSD and the page's options, and it answers with plain values while
 the server computes and sends the FRF, mode and ODS views.  A request not yet started when a
 newer one comes is cancelled.  If the process cannot be started (or dies), the computation runs
@@ -14,6 +15,7 @@ from __future__ import annotations
 
 import atexit
 import multiprocessing
+import os
 import threading
 from concurrent.futures import Future, ProcessPoolExecutor, ThreadPoolExecutor
 from concurrent.futures.process import BrokenProcessPool
@@ -65,6 +67,21 @@ def compute(p, floor, weighting: str, response: str, base_name: str, grav) -> tu
     return C.seat_settled(p, floor, weighting, response, S.settings(base_name, grav))
 
 
+def _watch_server() -> None:
+    """In the worker: exit as soon as the server process is gone (however it ended, even killed)."""
+    parent = multiprocessing.parent_process()
+    if parent is None:
+        return
+
+    def watch():
+        from multiprocessing.connection import wait
+
+        wait([parent.sentinel])
+        os._exit(0)
+
+    threading.Thread(target=watch, name="seatdyn-seat-watch", daemon=True).start()
+
+
 def _warm() -> bool:
     """Imports and compiled kernels of a SEAT computation, in the worker process."""
     import numpy as np
@@ -84,9 +101,8 @@ def start() -> None:
         if _pool is not None or _broken:
             return
         try:
-            methods = multiprocessing.get_all_start_methods()
-            ctx = multiprocessing.get_context("forkserver" if "forkserver" in methods else "spawn")
-            _pool = ProcessPoolExecutor(max_workers=1, mp_context=ctx)
+            ctx = multiprocessing.get_context("spawn")
+            _pool = ProcessPoolExecutor(max_workers=1, mp_context=ctx, initializer=_watch_server)
             _pool.submit(_warm)
         except (OSError, RuntimeError, ValueError):
             _pool, _broken = None, True
