@@ -152,8 +152,10 @@ def _poles_in_band(params: Params, response: str, lo: float, hi: float):
 
 
 def _modal_frf(lm, response: str):
-    """``H_of_f`` of one linear model: modal superposition, checked against the direct solution at
-    each call's ends, middle and largest response (recomputed directly where they differ)."""
+    """``H_of_f`` of one linear model: modal superposition, checked against the direct solution.
+
+    The check is at each call's ends, middle and largest response (recomputed directly where they differ).
+    """
     from seatdyn.analysis.batch import LinearBatch
 
     batch = LinearBatch.from_model(lm)

@@ -144,9 +144,12 @@ def weighted_floor_rms(freq, floor, weighting: str) -> float:
 
 
 def _seat_batch(params_list, freq, floor, weighting, response, progress=None, *, head=None) -> np.ndarray:
-    """SEAT of each model: ``params_list`` a sequence of Params, or parameter vectors (N, n_params)
-    of the model ``head``.  FRFs by modal superposition, checked against the direct solution
-    (:meth:`~seatdyn.analysis.batch.LinearBatch.frf_modal`)."""
+    """SEAT of each model of ``params_list``.
+
+    ``params_list`` is a sequence of Params, or parameter vectors (N, n_params) of the model ``head``.
+    FRFs by modal superposition, checked against the direct solution
+    (:meth:`~seatdyn.analysis.batch.LinearBatch.frf_modal`).
+    """
     from seatdyn.analysis.batch import LinearBatch, linear_batch
     from seatdyn.signals.comfort import seat_value_from_frf
 
