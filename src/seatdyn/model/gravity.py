@@ -21,49 +21,16 @@ Settings of an extending file override those of the preset it extends; options o
 """
 from __future__ import annotations
 
-import copy
-import functools
 import os
-import tomllib
-from importlib import resources
 
 from seatdyn.errors import ParameterError
 from seatdyn.model.law_files import law_from_table, load_law
+from seatdyn.model.presets import _read_toml
 from seatdyn.model.element_model import STANDARD_GRAVITY, GravitySettings
 
 __all__ = ["preset_gravity", "gravity_settings", "GRAVITY_KEYS"]
 
 GRAVITY_KEYS = ("g", "reading", "neck_stiffness", "settled", "free_posture")
-
-
-def _read(name_or_path: str):
-    """(TOML table, folder of the file or None) of a preset; parsed once per file version."""
-    if name_or_path.endswith(".toml") or "/" in name_or_path or os.sep in name_or_path:
-        if not os.path.isfile(name_or_path):
-            raise ParameterError(f"preset file {name_or_path!r} does not exist")
-        path = os.path.abspath(name_or_path)
-        st = os.stat(path)
-        table = _parsed(path, st.st_mtime_ns, st.st_size, name_or_path)
-        return copy.deepcopy(table), os.path.dirname(path)
-    return copy.deepcopy(_parsed_builtin(name_or_path)), None
-
-
-@functools.lru_cache(maxsize=64)
-def _parsed(path: str, mtime_ns: int, size: int, shown: str) -> dict:
-    """A preset file's TOML (the cache key holds its modification time and size: an edit re-reads it)."""
-    with open(path, "rb") as fh:
-        try:
-            return tomllib.load(fh)
-        except tomllib.TOMLDecodeError as exc:
-            raise ParameterError(f"preset file {shown!r}: invalid TOML ({exc})") from None
-
-
-@functools.lru_cache(maxsize=32)
-def _parsed_builtin(name: str) -> dict:
-    entry = resources.files("seatdyn.model") / "presets" / f"{name}.toml"
-    if not entry.is_file():
-        raise ParameterError(f"unknown preset {name!r}")
-    return tomllib.loads(entry.read_text(encoding="utf-8"))
 
 
 def preset_gravity(name_or_path: str, depth: int = 0):
@@ -92,7 +59,7 @@ def preset_gravity(name_or_path: str, depth: int = 0):
     """
     if depth > 10:
         raise ParameterError(f"preset {name_or_path!r}: 'extends' chain longer than 10 (a cycle?)")
-    data, folder = _read(name_or_path)
+    data, folder = _read_toml(name_or_path)
     grav, laws = {}, {}
     parent = data.get("meta", {}).get("extends")
     if parent:

@@ -39,14 +39,13 @@ from __future__ import annotations
 import dataclasses
 import math
 import os
-import tomllib
 from dataclasses import dataclass
-from importlib import resources
 
 import numpy as np
 
 from seatdyn.errors import ParameterError, check_choice, check_range
-from seatdyn.model.params import Params, load_preset
+from seatdyn.model.params import Params
+from seatdyn.model.presets import _read_toml
 
 __all__ = ["FIELD_ROLES", "OCCUPANT_MASSES", "OCCUPANT_INERTIAS", "OCCUPANT_LENGTHS", "OCCUPANT_FRICTION",
            "SEGMENT_FRACTIONS", "SEXES", "OccupantSize", "occupant_size", "scale_occupant", "scale_all",
@@ -127,20 +126,7 @@ def _preset_chain(name_or_path: str, depth: int = 0):
     """[(meta, sources)] of a preset and the presets it extends, the preset itself first."""
     if depth > 10:
         raise ParameterError(f"preset {name_or_path!r}: 'extends' chain longer than 10 (a cycle?)")
-    if name_or_path.endswith(".toml") or "/" in name_or_path or os.sep in name_or_path:
-        if not os.path.isfile(name_or_path):
-            raise ParameterError(f"preset file {name_or_path!r} does not exist")
-        with open(name_or_path, "rb") as fh:
-            try:
-                data = tomllib.load(fh)
-            except tomllib.TOMLDecodeError as exc:
-                raise ParameterError(f"preset file {name_or_path!r}: invalid TOML ({exc})") from None
-        folder = os.path.dirname(os.path.abspath(name_or_path))
-    else:
-        entry = resources.files("seatdyn.model") / "presets" / f"{name_or_path}.toml"
-        if not entry.is_file():
-            load_preset(name_or_path)  # raises the package's "unknown preset" error
-        data, folder = tomllib.loads(entry.read_text(encoding="utf-8")), None
+    data, folder = _read_toml(name_or_path)
     meta, sources = data.get("meta", {}), data.get("sources", {})
     out = [(meta, sources)]
     parent = meta.get("extends")

@@ -18,6 +18,8 @@ are read by :mod:`seatdyn.model.statics`.  Each parameter keeps the source it is
 from __future__ import annotations
 
 import os
+import copy
+import functools
 import tomllib
 from importlib import resources
 
@@ -52,7 +54,21 @@ def _is_path(name_or_path: str) -> bool:
     return name_or_path.endswith(".toml") or os.sep in name_or_path or "/" in name_or_path
 
 
+@functools.lru_cache(maxsize=64)
+def _parse(raw: bytes) -> dict:
+    """The TOML of a preset file's bytes, parsed once per content.
+
+    The file itself is read every time, so an edited file is never stale; :func:`_read_toml` hands
+    out copies.
+    """
+    return tomllib.loads(raw.decode("utf-8"))
+
+
 def _read_toml(name_or_path: str):
+    """(TOML table, folder of the file or None) of a built-in preset name or a .toml path.
+
+    A missing, unknown, non-UTF-8 or invalid file is a one-line ``ParameterError``.
+    """
     if not isinstance(name_or_path, str) or not name_or_path:
         raise ParameterError(f"preset = {name_or_path!r} is not allowed: a built-in preset name or a .toml path")
     if _is_path(name_or_path):
@@ -68,7 +84,7 @@ def _read_toml(name_or_path: str):
                                  "or a .toml path")
         raw, folder = entry.read_bytes(), None
     try:
-        return tomllib.loads(raw.decode("utf-8")), folder
+        return copy.deepcopy(_parse(raw)), folder
     except UnicodeDecodeError as exc:
         raise ParameterError(f"preset file {name_or_path!r}: not UTF-8 text (byte {exc.start}); TOML files "
                              "are UTF-8") from None
