@@ -77,14 +77,7 @@ def _worker(kind, *args, env=None, timeout=900):
 
 def _timed(fn, repeats):
     """(median wall, median thread CPU) of repeats calls after one warm-up; the last result."""
-    r = fn()
-    walls, cpus = [], []
-    for _ in range(repeats):
-        w0, c0 = time.perf_counter(), time.thread_time()
-        r = fn()
-        cpus.append(time.thread_time() - c0)
-        walls.append(time.perf_counter() - w0)
-    return statistics.median(walls), statistics.median(cpus), r
+    return _timed_together([fn], repeats)[0]
 
 
 def _timed_together(fns, repeats):

@@ -171,14 +171,12 @@ def seat_settled(p, floor, weighting: str, response: str, settings) -> tuple:
     from seatdyn.errors import DataError, FitError
     from seatdyn.model.element_model import describe_settings
     from seatdyn.studies.metrics import make_spec, metrics_chunk
-    from seatdyn.studies.variations import by_factor, parameter_vectors
-    from seatdyn.studies.seatmap import weighted_floor_rms
+    from seatdyn.studies.seatmap import map_vectors, weighted_floor_rms
 
     if not (p.k3 > 0 and p.k4 > 0):
         raise DataError(f"k3 = {p.k3:.6g}, k4 = {p.k4:.6g} [N/m]: factors need positive springs")
     f3 = f4 = np.asarray(SEAT_MAP_FACTORS, dtype=float)
-    table = np.array([(a, b) for a in f3 for b in f4])
-    P, _, _ = parameter_vectors(p, (by_factor("k3", f3), by_factor("k4", f4)), table)
+    P = map_vectors(p, f3, f4)
     spec = make_spec(p, response, floor=floor, weighting=weighting, modes=False, settings=settings,
                      points_per_decade=SETTLED_POINTS_PER_DECADE)
     res = metrics_chunk(P, spec)

@@ -25,10 +25,10 @@ import numpy as np
 
 from seatdyn._arrays import freeze_fields
 from seatdyn.errors import DataError, ParameterError, check_range
-from seatdyn.model.params import Params
+from seatdyn.model.params import Params, to_vector
 from seatdyn.studies.variations import by_factor, parameter_vectors
 
-__all__ = ["SeatValue", "SeatMap", "comfort_grid", "seat_value", "seat_map", "weighted_floor_rms",
+__all__ = ["SeatValue", "SeatMap", "comfort_grid", "seat_value", "seat_map", "weighted_floor_rms", "map_vectors",
            "DEFAULT_POINTS_PER_DECADE", "BATCH", "check_seat_map_budget"]
 
 #: default grid density: 1000 points per decade (steps of 0.23 %; a mode with zeta = 0.02 has a
@@ -143,26 +143,44 @@ def weighted_floor_rms(freq, floor, weighting: str) -> float:
     return float(np.sqrt(np.trapezoid(w2g, freq)))
 
 
-def _seat_batch(params_list, freq, floor, weighting, response, progress=None, *, head=None) -> np.ndarray:
-    """SEAT of each model of ``params_list``.
+def _seat_batch(head: bool, P, freq, floor, weighting, response, progress=None) -> np.ndarray:
+    """SEAT of each parameter vector of ``P`` (N, n_params) of the model ``head``.
 
-    ``params_list`` is a sequence of Params, or parameter vectors (N, n_params) of the model ``head``.
     FRFs by modal superposition, checked against the direct solution
     (:meth:`~seatdyn.analysis.batch.LinearBatch.frf_modal`).
     """
-    from seatdyn.analysis.batch import LinearBatch, linear_batch
+    from seatdyn.analysis.batch import LinearBatch
     from seatdyn.signals.comfort import seat_value_from_frf
 
     ft, gt = _table(floor)
-    out = np.empty(len(params_list))
-    for i in range(0, len(params_list), BATCH):
-        part = params_list[i:i + BATCH]
-        batch = linear_batch(part) if head is None else LinearBatch.from_vectors(head, part)
-        H = batch.frf_modal(freq, [response])[0][:, 0]
+    out = np.empty(len(P))
+    for i in range(0, len(P), BATCH):
+        H = LinearBatch.from_vectors(head, P[i:i + BATCH]).frf_modal(freq, [response])[0][:, 0]
         out[i:i + BATCH] = np.atleast_1d(seat_value_from_frf(freq, H, ft, gt, weighting))
         if progress is not None:
-            progress(min(i + BATCH, len(params_list)), len(params_list))
+            progress(min(i + BATCH, len(P)), len(P))
     return out
+
+
+def map_vectors(params: Params, k3_factors, k4_factors) -> np.ndarray:
+    """Parameter vectors of the seat-map models: k3, k4 of ``params`` times each pair of factors.
+
+    Parameters
+    ----------
+    params : Params
+        The start model (factors 1, 1).
+    k3_factors, k4_factors : array_like, shape (n3,), (n4,)
+        Factors on k3 and k4 [-].
+
+    Returns
+    -------
+    ndarray, shape (n3 * n4, n_params)
+        Row ``i * n4 + j`` for factors (k3_factors[i], k4_factors[j]): the vectors of
+        ``apply_overrides(params, scales=[("k3", a), ("k4", b)])``, set column-wise.
+    """
+    f3, f4 = np.atleast_1d(np.asarray(k3_factors, float)), np.atleast_1d(np.asarray(k4_factors, float))
+    table = np.array([(a, b) for a in f3 for b in f4])
+    return parameter_vectors(params, (by_factor("k3", f3), by_factor("k4", f4)), table)[0]
 
 
 #: memory of one seat-map cell (its Params and bookkeeping) [bytes]
@@ -215,7 +233,7 @@ def seat_value(params: Params, floor, weighting: str, response: str, freq) -> Se
 
     w = get_weighting(weighting).name
     freq = np.asarray(freq, dtype=float)
-    s = float(_seat_batch([params], freq, floor, w, response)[0])
+    s = float(_seat_batch(params.head, to_vector(params)[None], freq, floor, w, response)[0])
     a_floor = weighted_floor_rms(freq, floor, w)
     return SeatValue(seat=s, a_w_floor=a_floor, a_w_seat=s * a_floor, weighting=w, response=response,
                      band=(float(freq[0]), float(freq[-1])))
@@ -336,10 +354,8 @@ def seat_map(params: Params, k3_factors, k4_factors, floor, weighting: str, resp
         raise DataError(f"k3 = {params.k3:.6g}, k4 = {params.k4:.6g} [N/m]: factors need positive springs")
     freq = np.asarray(freq, dtype=float)
     check_seat_map_budget(f3.size, f4.size, freq.size)
-    # the map's models (and the start, last) as parameter vectors, k3 and k4 scaled column-wise
-    table = np.array([(a, b) for a in f3 for b in f4] + [(1.0, 1.0)])
-    P, _, _ = parameter_vectors(params, (by_factor("k3", f3), by_factor("k4", f4)), table)
-    seat = _seat_batch(P, freq, floor, w, response, progress=progress, head=params.head)
+    P = np.vstack([map_vectors(params, f3, f4), to_vector(params)])  # the map's models, then the start
+    seat = _seat_batch(params.head, P, freq, floor, w, response, progress=progress)
     return SeatMap(label=label, k3_factors=f3, k4_factors=f4, k3=f3 * params.k3, k4=f4 * params.k4,
                    seat=seat[:-1].reshape(f3.size, f4.size), seat_start=float(seat[-1]),
                    a_w_floor=weighted_floor_rms(freq, floor, w), weighting=w, response=response)
